@@ -1,0 +1,5 @@
+"""Entry point for ``python -m nace_cli``."""
+
+from nace_cli.cli import main
+
+main()

@@ -1,0 +1,1 @@
+"""The NACE agent: observer, hypothesizer, predictor and planner."""

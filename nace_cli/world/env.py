@@ -1,0 +1,60 @@
+"""The environment interface where a world and an agent meet, and nothing more.
+
+An environment has a :class:`EnvSpec` (what the agent is told before it starts), ``reset(seed)``
+and ``step(action)``; both return an :class:`Observation`. Cell values are one-character glyphs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator, Optional, Protocol
+
+Pos = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """What an agent knows of a world before acting in it."""
+
+    name: str
+    actions: tuple[str, ...]
+    value_names: tuple[str, ...]
+    """Names of the values vector: the score first, then inventory items."""
+    map_shape: tuple[int, int]
+    view: tuple[int, int]
+    symmetric: bool
+    action_independent: bool
+    objective: Optional[tuple[str, str, Pos]]
+    """A desired arrangement: glyph, second glyph, offset ``(drow, dcol)`` of the second."""
+    glyph_names: tuple[tuple[str, str], ...] = ()
+    """``(glyph, object name)`` pairs, for people reading the agent's rules."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the agent sees after a reset or a step."""
+
+    window: tuple[str, ...]
+    """Rows of glyphs inside the view window (clipped at the map's edge)."""
+    origin: Pos
+    """Map coordinates ``(row, col)`` of ``window[0][0]``."""
+    agent: Pos
+    values: tuple[int, ...]
+    reward: int
+    episode_end: bool
+    events: tuple[str, ...] = ()
+    """A narration of the step for logs and people; not part of what the agent learns from."""
+
+    def cells(self) -> Iterator[tuple[Pos, str]]:
+        top, left = self.origin
+        for r, row in enumerate(self.window):
+            for c, glyph in enumerate(row):
+                yield (top + r, left + c), glyph
+
+
+class Environment(Protocol):
+    spec: EnvSpec
+
+    def reset(self, seed: Optional[int] = None) -> Observation: ...
+
+    def step(self, action: str) -> Observation: ...
