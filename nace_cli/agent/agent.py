@@ -1,0 +1,160 @@
+"""The NACE agent: observe, learn, plan, act, through the environment interface only."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
+from nace_cli.agent.observer import StepChanges, observe
+from nace_cli.agent.planner import Plan, SearchResult, search
+from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.rules import Rule
+from nace_cli.agent.state import PAD, Belief, Codebook
+from nace_cli.world.env import EnvSpec, Observation
+
+BEHAVIOURS = ("ACHIEVE", "CURIOUS", "EXPLORE", "BABBLE")
+
+
+@dataclass
+class Decision:
+    """What the agent chose to do this step, and why."""
+
+    action: str
+    behaviour: str
+    plan: tuple[str, ...]
+    expected: Optional[Prediction]
+    """The predicted state after ``action``."""
+    final: Optional[Prediction]
+    """The predicted state at the end of the plan."""
+    certainty: float
+    states: int
+
+
+class NaceAgent:
+    """Learns a grid world from scratch; ``seed`` fixes its own random choices."""
+
+    def __init__(self, spec: EnvSpec, config: AgentConfig = AgentConfig(), seed: int = 0,
+                 knowledge: Optional[Knowledge] = None, focus: Optional[Focus] = None) -> None:
+        self.spec = spec
+        self.config = config
+        self.rng = np.random.default_rng(seed)
+        self.codebook = Codebook()
+        self.belief = Belief(spec.map_shape, self.codebook)
+        self.knowledge = knowledge if knowledge is not None else Knowledge()
+        self.focus = focus if focus is not None else Focus()
+        rotations = spec.symmetric if config.rotations is None else config.rotations
+        independence = (spec.action_independent if config.action_independence is None
+                        else config.action_independence)
+        self.hypothesizer = Hypothesizer(config, spec.actions, rotations, independence)
+        self.last_step: Optional[StepChanges] = None
+        self.last_decision: Optional[Decision] = None
+        self._applied: Optional[dict[tuple[int, int], Rule]] = None
+        self._expected_grid: Optional[np.ndarray] = None
+
+    # --- observing and learning -----------------------------------------------------------
+    def start(self, observation: Observation) -> None:
+        """The first observation of an episode: the map starts empty, the rules stay."""
+        self.belief.forget()
+        self._expected_grid, self._applied = None, None
+        self.last_step = observe(self.belief, observation, None, None,
+                                 self.config.state_tracking)
+        self._track_focus(self.last_step)
+
+    def learn(self, observation: Observation) -> StepChanges:
+        """Take in the observation that followed the last decision, and learn from it."""
+        action = self.last_decision.action if self.last_decision else None
+        step = observe(self.belief, observation, action, self._expected_grid,
+                       self.config.state_tracking)
+        self._track_focus(step)
+        self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
+        self.last_step = step
+        return step
+
+    def _track_focus(self, step: StepChanges) -> None:
+        belief = self.belief
+        self.focus.update(belief.inner, step.changed, self.codebook, belief.agent)
+
+    # --- planning and acting --------------------------------------------------------------
+    def predictor(self) -> Predictor:
+        nothing = self.last_step is not None and self.last_step.nothing_happened
+        rules = self.knowledge.usable(self.config, self.rng, nothing)
+        codes = self.codebook.codes
+        focus_codes = [codes[g] for g in self.focus.members if g in codes]
+        objective = None
+        if self.spec.objective is not None:
+            first, second, (dr, dc) = self.spec.objective
+            if first in codes and second in codes:
+                objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
+        return Predictor(rules, codes, self.belief.padded_width, focus_codes, objective,
+                         where=self.belief.flat, self_code=codes.get(self.focus.value or ""))
+
+    def present(self, predictor: Predictor) -> Prediction:
+        """The current belief as the planner's starting state."""
+        belief = self.belief
+        focus = predictor.focus_codes
+        inner = belief.inner
+        anchors = tuple(belief.flat((int(r), int(c)))
+                        for r, c in np.argwhere(np.isin(inner, list(focus))))
+        return Prediction(belief.cells(), anchors, belief.inventory, 1.0, 0.0, False)
+
+    def decide(self) -> Decision:
+        predictor = self.predictor()
+        start = self.present(predictor)
+        agent_code = self.codebook.codes.get(self.focus.value or "", -1)
+        last_seen = np.full(self.belief.grid.shape, -1, dtype=np.int64)
+        last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
+        seen_flat = last_seen.ravel().tolist()
+        now = self.belief.time
+
+        def age(state: Prediction) -> int:
+            cells = state.cells
+            return max((now - seen_flat[a] for a in state.anchors if cells[a] == agent_code),
+                       default=0)
+
+        config = self.config
+        found = search(predictor, start, self.spec.actions, age, config.horizon,
+                       config.queue_bound)
+        behaviour, plan = self._choose(found, predictor)
+        if plan is None:
+            action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
+            actions: tuple[str, ...] = (action,)
+        else:
+            actions = plan.actions
+            action = actions[0]
+        expected = predictor.predict(start.cells, start.anchors, start.inventory, action,
+                                     explain=True)
+        self._remember_expectation(expected)
+        certainty = expected.certainty if expected is not None else 1.0
+        decision = Decision(action, behaviour, actions if plan else (action,), expected,
+                            plan.final if plan else expected, certainty, found.states)
+        self.last_decision = decision
+        return decision
+
+    def _choose(self, found: SearchResult, predictor: Predictor) -> tuple[str, Optional[Plan]]:
+        if found.achieve is not None:
+            return "ACHIEVE", found.achieve
+        untried = any(not predictor.knows(action, self.belief.inventory)
+                      for action in self.spec.actions)
+        curious = found.curious
+        if curious is not None and curious.score < self.config.curiosity_ceiling:
+            if not untried or self.rng.random() >= self.config.babble_share:
+                return "CURIOUS", curious
+            return "BABBLE", None
+        if found.explore is not None and found.explore.score > 0:
+            return "EXPLORE", found.explore
+        return "BABBLE", None
+
+    def _remember_expectation(self, expected: Optional[Prediction]) -> None:
+        if expected is None:
+            self._expected_grid = self.belief.grid.copy()
+            self._applied = None
+            return
+        grid = np.frombuffer(expected.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
+        self._expected_grid = grid
+        unflat = self.belief.unflat
+        self._applied = {unflat(cell): compiled.rule
+                         for cell, compiled in (expected.applied or {}).items()}

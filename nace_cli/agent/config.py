@@ -1,0 +1,42 @@
+"""Every parameter of the agent, in one place."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Optional
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Parameters of the NACE agent; the defaults are the paper's."""
+
+    horizon: int = 100
+    """Deepest plan the breadth-first search considers."""
+    queue_bound: int = 2000
+    """Most distinct predicted states one search keeps."""
+    threshold: float = 0.5
+    """Rules with a truth expectation at or below this are not used for planning."""
+    evidence_cap: int = 20
+    """Beyond this much evidence, new evidence unlearns old evidence of the other sign."""
+    curiosity_ceiling: float = 0.9
+    """A state predicted at least this certainly is not worth being curious about."""
+    babble_share: float = 0.5
+    """While some action has no rule, this share of curious steps babbles instead."""
+    rotations: Optional[bool] = None
+    """Rotated rule variants (spatial symmetry); None: as the level says."""
+    action_independence: Optional[bool] = None
+    """Copies of external-change rules for every action; None: as the level says."""
+    spatial_equivariance: bool = True
+    """Rules apply at any location; off: every rule is tied to the cell it was learned at."""
+    attentional_bias: bool = True
+    """Learn only from changed or mispredicted cells; off: from every cell next to the agent."""
+    state_tracking: bool = True
+    """Remember cells outside the view window; off: only the current window is known."""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "AgentConfig":
+        known = {f.name for f in fields(cls)}
+        return cls(**{key: value for key, value in data.items() if key in known})

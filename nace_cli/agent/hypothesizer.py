@@ -1,0 +1,300 @@
+"""Hypothesizer: creates rules from what changed or was mispredicted, weighs every rule by the
+evidence for and against it, and chooses the rules the planner may use."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Optional
+
+import numpy as np
+
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.observer import StepChanges
+from nace_cli.agent.rules import AXIS, MOVES, Evidence, Rule
+from nace_cli.agent.state import PAD, UNKNOWN, Codebook
+
+MAX_CLUSTER = 3
+REACH = 2
+"""Preconditions lie on a cross of this radius around the consequence cell."""
+NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0))
+DIRECTION = {"left": (0, -1), "right": (0, 1), "up": (-1, 0), "down": (1, 0)}
+
+
+class Focus:
+    """Which glyphs deserve attention, and which of them is the agent itself."""
+
+    def __init__(self) -> None:
+        self.members: dict[str, int] = {}
+        """Glyphs that have been unique in the map, with how often they changed while unique."""
+        self.self_counts: dict[str, int] = {}
+        """How often each glyph was seen where the agent is."""
+
+    @property
+    def value(self) -> Optional[str]:
+        if not self.self_counts:
+            return None
+        return max(sorted(self.self_counts), key=self.self_counts.__getitem__)
+
+    def update(self, inner: np.ndarray, changed: np.ndarray, codebook: Codebook,
+               agent: tuple[int, int]) -> None:
+        counts = np.bincount(inner.ravel(), minlength=len(codebook.glyphs))
+        changed_codes = set(np.unique(inner[changed]).tolist()) if changed.any() else set()
+        for code in np.flatnonzero(counts == 1).tolist():
+            if code == UNKNOWN:
+                continue
+            glyph = codebook.glyph(code)
+            self.members[glyph] = self.members.get(glyph, 0) + (code in changed_codes)
+        own = codebook.glyph(int(inner[agent]))
+        self.self_counts[own] = self.self_counts.get(own, 0) + 1
+        self.members.setdefault(own, 0)
+
+
+@dataclass
+class Knowledge:
+    """Every rule the agent has made, with its evidence."""
+
+    rules: dict[Rule, Evidence] = field(default_factory=dict)
+    changed_last: set[Rule] = field(default_factory=set)
+    """Rules made or given evidence in the last step, for people watching."""
+
+    def expectation(self, rule: Rule) -> float:
+        return self.rules[rule].expectation
+
+    def add(self, rule: Rule) -> bool:
+        if rule in self.rules:
+            return False
+        self.rules[rule] = Evidence(1, 0)
+        self.changed_last.add(rule)
+        return True
+
+    def usable(self, config: AgentConfig, rng: np.random.Generator,
+               nothing_happened: bool) -> list[tuple[Rule, float]]:
+        """The rules to plan with: confident enough, the best of competing ones, and, after a
+        step that changed nothing, each dropped at random by how unsure it is."""
+        best: dict[tuple, tuple[Rule, float]] = {}
+        for rule in sorted(self.rules):
+            expectation = self.rules[rule].expectation
+            if expectation <= config.threshold:
+                continue
+            if nothing_happened and rng.random() < 1.0 - expectation:
+                continue
+            cause = rule.same_cause()
+            held = best.get(cause)
+            if held is None or expectation > held[1]:
+                best[cause] = (rule, expectation)
+        return list(best.values())
+
+    def actions_known(self) -> set[tuple[str, tuple[int, ...]]]:
+        return {(rule.action, rule.inventory) for rule in self.rules}
+
+
+class Hypothesizer:
+    """Learns from one step at a time."""
+
+    def __init__(self, config: AgentConfig, actions: tuple[str, ...], rotations: bool,
+                 independence: bool) -> None:
+        self.config = config
+        self.actions = actions
+        self.rotations = rotations and all(a in actions for a in MOVES)
+        self.independence = independence
+
+    def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
+              focus: Focus, applied: Optional[dict[tuple[int, int], Rule]]) -> None:
+        knowledge.changed_last = set()
+        if step.action is None:
+            return
+        self._weigh(knowledge, step, codebook)
+        agent_glyph = focus.value
+        made = []
+        for cluster in self._clusters(step, codebook, focus, agent_glyph):
+            rules = self._rules_from(cluster, step, codebook)
+            if not any(step.changed[cell] for cell in cluster):
+                # a failed prediction where nothing changed says something about what the
+                # agent did, nothing about the world changing by itself
+                rules = [rule for rule in rules if agent_glyph and rule.involves(agent_glyph)]
+            made.extend(rules)
+        if applied:
+            made.extend(self._corrections(step, codebook, applied, agent_glyph))
+        for rule in made:
+            self._add_with_variants(knowledge, rule, agent_glyph)
+
+    # --- evidence -------------------------------------------------------------------------
+    def _weigh(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook) -> None:
+        before, after = step.before, step.after
+        height, width = step.attended.shape
+        inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))
+        new = after[inner]
+        attention = step.changed | step.mismatched
+        if not self.config.attentional_bias:
+            attention = step.attended
+        cap = self.config.evidence_cap
+        for rule, evidence in list(knowledge.rules.items()):
+            if rule.action != step.action or rule.inventory != step.inventory_before:
+                continue
+            mask = self._matches(rule, before, step.attended, codebook)
+            if mask is None or not mask.any():
+                continue
+            result = codebook.codes.get(rule.result)
+            wrong = mask & (new != result)
+            claims_values = rule.reward != 0 or rule.inventory_after != rule.inventory
+            values_wrong = claims_values and (rule.reward != step.reward or
+                                              rule.inventory_after != step.inventory_after)
+            if values_wrong:
+                wrong = mask
+            right = mask & ~wrong & attention
+            touched = False
+            for _ in range(int(wrong.sum())):
+                evidence.add(False, cap)
+                touched = True
+            for _ in range(int(right.sum())):
+                evidence.add(True, cap)
+                touched = True
+            if touched:
+                knowledge.changed_last.add(rule)
+
+    @staticmethod
+    def _matches(rule: Rule, grid: np.ndarray, attended: np.ndarray,
+                 codebook: Codebook) -> Optional[np.ndarray]:
+        """Where on the (unpadded) map all of the rule's preconditions hold in ``grid``."""
+        height, width = attended.shape
+        mask = attended.copy()
+        for dr, dc, glyph in rule.conditions:
+            code = codebook.codes.get(glyph)
+            if code is None:
+                return None
+            mask &= grid[PAD + dr:PAD + dr + height, PAD + dc:PAD + dc + width] == code
+        if rule.where is not None:
+            only = np.zeros_like(mask)
+            only[rule.where] = mask[rule.where]
+            mask = only
+        return mask
+
+    # --- rule creation --------------------------------------------------------------------
+    def _clusters(self, step: StepChanges, codebook: Codebook, focus: Focus,
+                  agent_glyph: Optional[str]) -> list[list[tuple[int, int]]]:
+        changed = [tuple(p) for p in np.argwhere(step.changed).tolist()]
+        clusters: list[list[tuple[int, int]]] = []
+        placed: set[tuple[int, int]] = set()
+        for start in changed:
+            if start in placed:
+                continue
+            cluster, frontier = [], [start]
+            placed.add(start)
+            while frontier:
+                cell = frontier.pop(0)
+                if len(cluster) == MAX_CLUSTER:
+                    clusters.append(cluster)
+                    cluster = []
+                cluster.append(cell)
+                for dr, dc in NEIGHBOURS:
+                    near = (cell[0] + dr, cell[1] + dc)
+                    if _inside(near, step) and near not in placed and step.changed[near]:
+                        placed.add(near)
+                        frontier.append(near)
+            clusters.append(cluster)
+        for cell in (tuple(p) for p in np.argwhere(step.mismatched & ~step.changed).tolist()):
+            joined = False
+            for cluster in clusters:
+                if len(cluster) < 2 and any(_adjacent(cell, other) for other in cluster):
+                    cluster.append(cell)
+                    joined = True
+            if not joined:
+                clusters.append([cell])
+        before = step.before
+        focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
+        direction = DIRECTION.get(step.action)
+        if not clusters and direction and step.values_before != step.values_after:
+            # only values changed (a delivery, a bump that scored): the agent is the cause
+            clusters.append([step.agent_before])
+        if direction:
+            axis = [direction, (-direction[0], -direction[1])]
+            for cluster in clusters:
+                for cell in list(cluster):
+                    for dr, dc in axis:
+                        near = (cell[0] + dr, cell[1] + dc)
+                        if near in cluster or not _inside(near, step):
+                            continue
+                        if int(before[PAD + near[0], PAD + near[1]]) in focus_codes:
+                            cluster.append(near)
+        return clusters
+
+    def _rules_from(self, cluster: list[tuple[int, int]], step: StepChanges,
+                    codebook: Codebook) -> list[Rule]:
+        before, after = step.before, step.after
+        glyph = codebook.glyph
+        made = []
+        consequences = [c for c in cluster if step.changed[c] or step.mismatched[c]]
+        if not consequences and step.values_before != step.values_after:
+            consequences = cluster[:1]
+        for cell in consequences:
+            conditions = []
+            for other in cluster:
+                dr, dc = other[0] - cell[0], other[1] - cell[1]
+                if (dr != 0 and dc != 0) or abs(dr) > REACH or abs(dc) > REACH:
+                    continue
+                value = int(before[PAD + other[0], PAD + other[1]])
+                if value == UNKNOWN:
+                    continue
+                conditions.append((dr, dc, glyph(value)))
+            result = int(after[PAD + cell[0], PAD + cell[1]])
+            if len(conditions) < 2 or result == UNKNOWN:
+                continue
+            made.append(self._rule(step, conditions, glyph(result), cell))
+        return made
+
+    def _corrections(self, step: StepChanges, codebook: Codebook,
+                     applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str]) -> list[Rule]:
+        """Where the rule used at a cell was wrong: the same shape with what was really there."""
+        made = []
+        for cell in (tuple(p) for p in np.argwhere(step.mismatched).tolist()):
+            used = applied.get(cell)
+            if used is None:
+                continue
+            conditions = []
+            for dr, dc, _ in used.conditions:
+                value = int(step.before[PAD + cell[0] + dr, PAD + cell[1] + dc])
+                if value == UNKNOWN:
+                    break
+                conditions.append((dr, dc, codebook.glyph(value)))
+            else:
+                if agent_glyph is None or all(v != agent_glyph for _, _, v in conditions):
+                    continue
+                result = int(step.after[PAD + cell[0], PAD + cell[1]])
+                made.append(self._rule(step, conditions, codebook.glyph(result), cell))
+        return made
+
+    def _rule(self, step: StepChanges, conditions, result: str, cell) -> Rule:
+        where = None if self.config.spatial_equivariance else tuple(cell)
+        return Rule(step.action, step.inventory_before, tuple(sorted(conditions)), result,
+                    step.reward, step.inventory_after, where)
+
+    def _add_with_variants(self, knowledge: Knowledge, rule: Rule,
+                           agent_glyph: Optional[str]) -> None:
+        if agent_glyph is not None and rule.involves(agent_glyph):
+            if not rule.on_axis():
+                return
+            knowledge.add(rule)
+            if self.rotations and rule.action in AXIS and rule.where is None:
+                variant = rule
+                for _ in range(3):
+                    variant = variant.rotated()
+                    knowledge.add(variant)
+        else:
+            knowledge.add(rule)
+            if self.independence:
+                for action in self.actions:
+                    if action != rule.action:
+                        knowledge.add(rule.for_action(action))
+
+
+def _inside(cell: tuple[int, int], step: StepChanges) -> bool:
+    height, width = step.attended.shape
+    return 0 <= cell[0] < height and 0 <= cell[1] < width
+
+
+def _adjacent(a: tuple[int, int], b: tuple[int, int]) -> bool:
+    return abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
+
+
+def describe(rules: Iterable[Rule]) -> list[str]:
+    return [rule.notation() for rule in rules]

@@ -1,0 +1,85 @@
+"""Observer: writes what the agent sees into its map and finds what changed and what it failed
+to predict (the sets of section 3.4 of the paper)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from nace_cli.agent.state import PAD, UNKNOWN, Belief
+from nace_cli.world.env import Observation
+
+
+@dataclass
+class StepChanges:
+    """One step as the agent saw it; cell arrays are ``(height, width)``, without padding."""
+
+    action: Optional[str]
+    before: np.ndarray
+    """The padded map before the step."""
+    after: np.ndarray
+    """The padded map after the step."""
+    attended: np.ndarray
+    """Cells seen both now and a step ago: the only ones that count."""
+    changed: np.ndarray
+    """Known before, seen changed now."""
+    mismatched: np.ndarray
+    """Predicted otherwise than seen."""
+    values_before: tuple[int, ...]
+    values_after: tuple[int, ...]
+    agent_before: tuple[int, int]
+
+    @property
+    def reward(self) -> int:
+        return self.values_after[0] - self.values_before[0]
+
+    @property
+    def inventory_before(self) -> tuple[int, ...]:
+        return self.values_before[1:]
+
+    @property
+    def inventory_after(self) -> tuple[int, ...]:
+        return self.values_after[1:]
+
+    @property
+    def nothing_happened(self) -> bool:
+        return not self.changed.any() and self.values_before == self.values_after
+
+
+def observe(belief: Belief, observation: Observation, action: Optional[str],
+            expected: Optional[np.ndarray], state_tracking: bool = True) -> StepChanges:
+    """Update ``belief`` from ``observation``; ``expected`` is the padded map the agent predicted
+    for this step (None when it predicted nothing)."""
+    before = belief.grid.copy()
+    seen_before = belief.seen_now.copy()
+    values_before = belief.values
+    agent_before = belief.agent
+    if not state_tracking:
+        belief.grid[:] = UNKNOWN
+    codebook = belief.codebook
+    top, left = observation.origin
+    seen = np.zeros_like(belief.seen_now)
+    for r, row in enumerate(observation.window):
+        codes = [codebook.code(glyph) for glyph in row]
+        belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)] = codes
+        seen[top + r, left:left + len(codes)] = True
+    belief.time += 1
+    belief.last_seen[seen] = belief.time
+    belief.seen_now = seen
+    belief.values = tuple(observation.values)
+    belief.agent = observation.agent
+
+    inner = (slice(PAD, PAD + belief.height), slice(PAD, PAD + belief.width))
+    old, new = before[inner], belief.grid[inner]
+    attended = seen & seen_before
+    changed = attended & (old != UNKNOWN) & (old != new)
+    if expected is None:
+        mismatched = np.zeros_like(changed)
+    else:
+        predicted = expected[inner]
+        mismatched = attended & (predicted != UNKNOWN) & (predicted != new)
+    return StepChanges(action, before, belief.grid.copy(), attended, changed, mismatched,
+                       values_before or tuple(observation.values), tuple(observation.values),
+                       agent_before)

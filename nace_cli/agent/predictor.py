@@ -1,0 +1,236 @@
+"""Predictor: the next state of the whole map for an action, with how certain that is.
+
+Rules are anchored on *focus cells* (cells whose value has been unique in the map: the agent,
+a ball, a cat, ...): a rule about the agent only where the agent is, any other rule where one
+of its preconditions on a focus value is met. There it is scored by the share of its
+preconditions that hold (the match value M(r, c) of the paper).
+For each focus cell, the rules that reach the highest score found around it are applied, each
+at the cell where it matched, the best rule per cell (more preconditions, then truth expectation
+break ties). The prediction's certainty is the lowest score of an applied rule, so that the
+agent is unsure of a state exactly when some rule it relied on matched only in part.
+
+The contribution of one focus cell depends only on the few cells its rules read; it is cached
+under those cells, so the planner, which asks for thousands of predictions a step, mostly looks
+results up instead of matching rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Iterable, Optional
+
+from nace_cli.agent.rules import Rule
+
+CACHE_LIMIT = 200_000
+
+
+@dataclass(frozen=True)
+class CompiledRule:
+    """A rule in the predictor's terms: flat offsets and glyph codes."""
+
+    rule: Rule
+    order: int
+    conditions: tuple[tuple[int, int], ...]
+    result: int
+    expectation: float
+    where: Optional[int]
+
+    @property
+    def size(self) -> int:
+        return len(self.conditions)
+
+
+class AnchorGroup:
+    """The rules of one action and inventory that can be anchored on one glyph."""
+
+    def __init__(self, padded_width: int) -> None:
+        self.entries: list[tuple[int, CompiledRule]] = []
+        self.width = padded_width
+        self.row_span = [0, 0]
+        self.col_span = [0, 0]
+        self.others: set[int] = set()
+
+    def add(self, anchor: int, compiled: CompiledRule) -> None:
+        self.entries.append((anchor, compiled))
+        for delta, _ in compiled.conditions:
+            relative = delta - anchor
+            dr, dc = _split(relative, self.width)
+            if dr == 0:
+                self.col_span = [min(self.col_span[0], dc), max(self.col_span[1], dc)]
+            elif dc == 0:
+                self.row_span = [min(self.row_span[0], dr), max(self.row_span[1], dr)]
+            else:
+                self.others.add(relative)
+
+    def freeze(self) -> None:
+        self.others_sorted = tuple(sorted(self.others))
+        self.row_step = self.width
+
+    def footprint(self, cells: bytes, q: int) -> tuple:
+        """The cells around ``q`` that this group's rules read."""
+        c0, c1 = self.col_span
+        r0, r1 = self.row_span
+        w = self.row_step
+        return (cells[q + c0:q + c1 + 1], cells[q + r0 * w:q + r1 * w + 1:w],
+                tuple([cells[q + o] for o in self.others_sorted]))
+
+
+def _split(flat: int, width: int) -> tuple[int, int]:
+    dr, dc = divmod(flat, width)
+    if dc > width // 2:
+        dr, dc = dr + 1, dc - width
+    return dr, dc
+
+
+class Prediction:
+    """A predicted state, as the planner carries it."""
+
+    __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "applied")
+
+    def __init__(self, cells, anchors, inventory, certainty, reward, objective, applied=None):
+        self.cells: bytes = cells
+        self.anchors: tuple[int, ...] = anchors
+        self.inventory: tuple[int, ...] = inventory
+        self.certainty: float = certainty
+        self.reward: float = reward
+        self.objective: bool = objective
+        self.applied: Optional[dict[int, CompiledRule]] = applied
+
+    @property
+    def desired(self) -> bool:
+        return self.certainty >= 1.0 and (self.reward > 0 or self.objective)
+
+    @property
+    def avoided(self) -> bool:
+        return self.certainty >= 1.0 and self.reward < 0
+
+
+class Predictor:
+    """Predicts with a fixed set of rules; build a new one whenever the rules change."""
+
+    def __init__(self, rules: list[tuple[Rule, float]], codes: dict[str, int],
+                 padded_width: int, focus_codes: Iterable[int],
+                 objective: Optional[tuple[int, int, int]] = None,
+                 where: Optional[Callable] = None, self_code: Optional[int] = None) -> None:
+        self.width = padded_width
+        self.focus_codes = frozenset(focus_codes)
+        self.objective = objective
+        self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
+        self.rule_count = 0
+        for order, (rule, expectation) in enumerate(rules):
+            compiled = self._compile(rule, order, expectation, codes, where)
+            if compiled is None:
+                continue
+            self.rule_count += 1
+            by_code = self.groups.setdefault((rule.action, rule.inventory), {})
+            # a rule about the agent is attended where the agent is; others where their
+            # focus objects are
+            about_self = any(code == self_code for _, code in compiled.conditions)
+            for delta, code in compiled.conditions:
+                if code == self_code if about_self else code in self.focus_codes:
+                    group = by_code.get(code)
+                    if group is None:
+                        group = by_code[code] = AnchorGroup(padded_width)
+                    group.add(delta, compiled)
+        for by_code in self.groups.values():
+            for group in by_code.values():
+                group.freeze()
+        self.positional = any(rule.where is not None for rule, _ in rules)
+        self.cache: dict = {}
+
+    def _compile(self, rule: Rule, order: int, expectation: float, codes: dict[str, int],
+                 where) -> Optional[CompiledRule]:
+        if rule.result not in codes or any(v not in codes for _, _, v in rule.conditions):
+            return None  # a glyph this map has never shown cannot match
+        conditions = tuple((dr * self.width + dc, codes[v]) for dr, dc, v in rule.conditions)
+        at = None if rule.where is None or where is None else where(rule.where)
+        return CompiledRule(rule, order, conditions, codes[rule.result], expectation, at)
+
+    def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
+        return (action, inventory) in self.groups
+
+    def predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
+                action: str, explain: bool = False) -> Optional[Prediction]:
+        """The state after ``action``; None when the rules foresee no change at all."""
+        by_code = self.groups.get((action, inventory))
+        if not by_code:
+            return None
+        cache = self.cache
+        best: dict[int, tuple] = {}
+        for q in anchors:
+            group = by_code.get(cells[q])
+            if group is None:
+                continue
+            key = (id(group), group.footprint(cells, q), q if self.positional else 0)
+            found = cache.get(key)
+            if found is None:
+                found = cache[key] = _score_around(cells, q, group)
+                if len(cache) > CACHE_LIMIT:
+                    cache.clear()
+            for relative, rank, compiled in found:
+                cell = q + relative
+                held = best.get(cell)
+                if held is None or rank > held[0]:
+                    best[cell] = (rank, compiled)
+        if not best:
+            return None
+        new = bytearray(cells)
+        changed = []
+        certainty = 1.0
+        reward_sum = 0
+        inventory_after = inventory
+        inventory_rank = None
+        for cell, (rank, compiled) in best.items():
+            if rank[0] < certainty:
+                certainty = rank[0]
+            reward_sum += compiled.rule.reward
+            if compiled.rule.inventory_after != inventory and (
+                    inventory_rank is None or rank > inventory_rank):
+                inventory_after, inventory_rank = compiled.rule.inventory_after, rank
+            if new[cell] != compiled.result:
+                new[cell] = compiled.result
+                changed.append(cell)
+        reward = reward_sum / len(best)
+        if not changed and inventory_after == inventory and reward == 0 and certainty >= 1.0:
+            return None
+        focus = self.focus_codes
+        moved = [a for a in anchors if new[a] in focus]
+        moved.extend(c for c in changed if new[c] in focus and c not in anchors)
+        objective = bool(changed) and self._objective_met(new, changed)
+        applied = {cell: compiled for cell, (_, compiled) in best.items()} if explain else None
+        return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
+                          objective, applied)
+
+    def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
+        if self.objective is None:
+            return False
+        first, second, offset = self.objective
+        for cell in changed:
+            if cells[cell] == first and cells[cell + offset] == second:
+                return True
+            if cells[cell] == second and cells[cell - offset] == first:
+                return True
+        return False
+
+
+def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
+    """The rules anchored at ``q`` that reach the best score there: ``(relative cell, rank,
+    rule)`` for the best rule of each cell they predict."""
+    best: dict[int, tuple] = {}
+    for anchor, compiled in group.entries:
+        cell = q - anchor
+        if compiled.where is not None and compiled.where != cell:
+            continue
+        matched = 0
+        for delta, code in compiled.conditions:
+            if cells[cell + delta] == code:
+                matched += 1
+        rank = (matched / compiled.size, compiled.size, compiled.expectation, -compiled.order)
+        held = best.get(-anchor)
+        if held is None or rank > held[0]:
+            best[-anchor] = (rank, compiled)
+    if not best:
+        return ()
+    top = max(rank[0] for rank, _ in best.values())
+    return tuple((relative, rank, compiled) for relative, (rank, compiled) in best.items()
+                 if rank[0] == top)

@@ -1,0 +1,104 @@
+"""Rules ``(preconditions, action) => consequence`` and the evidence that weighs them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+Pos = tuple[int, int]
+Condition = tuple[int, int, str]
+"""``(drow, dcol, glyph)``: the cell at that offset from the consequence cell holds the glyph."""
+
+MOVES = ("right", "down", "left", "up")
+"""Movement actions in the order of a quarter turn clockwise (rows grow downwards)."""
+AXIS = {"left": 0, "right": 0, "up": 1, "down": 1}
+"""0: the action moves along a row, 1: along a column."""
+
+
+@dataclass(frozen=True, order=True)
+class Rule:
+    """One causal rule; hashable, so that evidence can be kept beside it."""
+
+    action: str
+    inventory: tuple[int, ...]
+    conditions: tuple[Condition, ...]
+    result: str
+    reward: int
+    inventory_after: tuple[int, ...]
+    where: Optional[Pos] = None
+    """Only without spatial equivariance: the map cell this rule is tied to."""
+
+    def involves(self, glyph: str) -> bool:
+        return self.result == glyph or any(value == glyph for _, _, value in self.conditions)
+
+    def on_axis(self) -> bool:
+        """Whether every precondition lies on the axis the action moves along."""
+        axis = AXIS.get(self.action)
+        if axis is None:
+            return True
+        return all((dr if axis == 0 else dc) == 0 for dr, dc, _ in self.conditions)
+
+    def rotated(self) -> "Rule":
+        """The same rule a quarter turn clockwise: right becomes down, (dr, dc) becomes (dc, -dr)."""
+        action = MOVES[(MOVES.index(self.action) + 1) % 4]
+        conditions = tuple(sorted((dc, -dr, value) for dr, dc, value in self.conditions))
+        return Rule(action, self.inventory, conditions, self.result, self.reward,
+                    self.inventory_after, self.where)
+
+    def for_action(self, action: str) -> "Rule":
+        return Rule(action, self.inventory, self.conditions, self.result, self.reward,
+                    self.inventory_after, self.where)
+
+    def same_cause(self) -> tuple:
+        """What two competing rules share: everything before the arrow."""
+        return (self.action, self.inventory, self.conditions, self.where)
+
+    def notation(self, score: Optional[int] = None) -> str:
+        """The paper's notation, with offsets printed as ``c[dx, dy]``."""
+        inventory = ",".join(str(v) for v in self.inventory)
+        after = ",".join(str(v) for v in self.inventory_after)
+        cells = ", ".join(f"c[{dc:2d},{dr:2d}]='{value}'"
+                          for dr, dc, value in sorted(self.conditions, key=lambda c: (c[1], c[0])))
+        where = f", at({self.where[1]},{self.where[0]})" if self.where else ""
+        return (f"<(v=[{inventory}], {cells}{where}, ^{self.action}) => "
+                f"(v=[{after}], c[ 0, 0]='{self.result}', R(r)={self.reward})>")
+
+
+@dataclass
+class Evidence:
+    """Positive and negative evidence of one rule, as in non-axiomatic logic."""
+
+    positive: int = 1
+    negative: int = 0
+
+    @property
+    def total(self) -> int:
+        return self.positive + self.negative
+
+    @property
+    def frequency(self) -> float:
+        return self.positive / self.total if self.total else 0.5
+
+    @property
+    def confidence(self) -> float:
+        return self.total / (self.total + 1)
+
+    @property
+    def expectation(self) -> float:
+        return (self.frequency - 0.5) * self.confidence + 0.5
+
+    def add(self, positive: bool, cap: int) -> None:
+        """One more observation; at the cap it replaces one of the other sign instead, so that
+        old evidence can be unlearned in a world that changes."""
+        if positive:
+            if self.total >= cap:
+                if self.negative == 0:
+                    return
+                self.negative -= 1
+            self.positive += 1
+        else:
+            if self.total >= cap:
+                if self.positive == 0:
+                    return
+                self.positive -= 1
+            self.negative += 1

@@ -1,0 +1,80 @@
+"""The agent's belief: a bird's-eye map with unknown cells, the values vector, and when each
+cell was last seen.
+
+The map is kept padded by ``PAD`` unknown cells on every side, so that rule offsets (at most
+``PAD`` cells from a focus cell) never leave the array; the predictor and planner work on its
+flat bytes, where the cell ``(r, c)`` sits at ``(r + PAD) * padded_width + c + PAD``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+UNKNOWN = 0
+UNKNOWN_GLYPH = "."
+PAD = 4
+
+
+class Codebook:
+    """Small integer codes for glyphs, in the order they were first seen; 0 is unknown."""
+
+    def __init__(self) -> None:
+        self.glyphs: list[str] = [UNKNOWN_GLYPH]
+        self.codes: dict[str, int] = {UNKNOWN_GLYPH: UNKNOWN}
+
+    def code(self, glyph: str) -> int:
+        code = self.codes.get(glyph)
+        if code is None:
+            if len(self.glyphs) >= 255:
+                raise ValueError("more than 254 distinct glyphs")
+            code = self.codes[glyph] = len(self.glyphs)
+            self.glyphs.append(glyph)
+        return code
+
+    def glyph(self, code: int) -> str:
+        return self.glyphs[code]
+
+
+class Belief:
+    """What the agent holds to be true of the world now."""
+
+    def __init__(self, shape: tuple[int, int], codebook: Codebook) -> None:
+        self.height, self.width = shape
+        self.codebook = codebook
+        self.padded_width = self.width + 2 * PAD
+        self.grid = np.zeros((self.height + 2 * PAD, self.padded_width), dtype=np.uint8)
+        self.last_seen = np.full(shape, -1, dtype=np.int64)
+        self.seen_now = np.zeros(shape, dtype=bool)
+        self.values: tuple[int, ...] = ()
+        self.agent: tuple[int, int] = (0, 0)
+        self.time = 0
+
+    @property
+    def inner(self) -> np.ndarray:
+        """The map without its padding (a view)."""
+        return self.grid[PAD:PAD + self.height, PAD:PAD + self.width]
+
+    @property
+    def inventory(self) -> tuple[int, ...]:
+        return self.values[1:]
+
+    def flat(self, pos: tuple[int, int]) -> int:
+        return (pos[0] + PAD) * self.padded_width + pos[1] + PAD
+
+    def unflat(self, index: int) -> tuple[int, int]:
+        r, c = divmod(index, self.padded_width)
+        return r - PAD, c - PAD
+
+    def cells(self) -> bytes:
+        return self.grid.tobytes()
+
+    def rows(self) -> list[str]:
+        """The map as glyph rows, unknown cells as '.'."""
+        glyphs = self.codebook.glyphs
+        return ["".join(glyphs[code] for code in row) for row in self.inner]
+
+    def forget(self) -> None:
+        """A new episode: the map is cleared, the clock and what was learned stay."""
+        self.grid[:] = UNKNOWN
+        self.last_seen[:] = -1
+        self.seen_now[:] = False
