@@ -55,7 +55,14 @@ def play_command(
     slippery: Optional[float] = typer.Option(
         None, min=0.0, max=1.0, help="Probability that an action is replaced by a random one."),
 ) -> None:
-    """Play a level yourself: arrow keys or w/a/s/d move, space waits (where allowed), q quits."""
+    """Play a level yourself in an interactive terminal, one key per step.
+
+    Arrow keys or w/a/s/d move; space waits where the level has a 'stay' action.
+
+    r restarts the episode; q or Ctrl-C quits and prints the steps and score.
+
+    The screen shows the whole map, the score and inventory, the step and the latest events.
+    """
     loaded = resolve_level(level)
     from nace_cli.play import play_level
 
