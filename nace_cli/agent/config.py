@@ -18,6 +18,8 @@ class AgentConfig:
     """Rules with a truth expectation at or below this are not used for planning."""
     evidence_cap: int = 20
     """Beyond this much evidence, new evidence unlearns old evidence of the other sign."""
+    forget_below: float = 0.3
+    """Rules whose truth expectation falls below this (with 4 or more evidence) are dropped."""
     curiosity_ceiling: float = 0.9
     """A state predicted at least this certainly is not worth being curious about."""
     babble_share: float = 0.5

@@ -60,12 +60,24 @@ class Knowledge:
     def expectation(self, rule: Rule) -> float:
         return self.rules[rule].expectation
 
-    def add(self, rule: Rule) -> bool:
-        if rule in self.rules:
+    forgotten: set[Rule] = field(default_factory=set)
+    """Rules dropped as refuted: not made again as variants, only when observed again."""
+
+    def add(self, rule: Rule, observed: bool = True) -> bool:
+        if rule in self.rules or (not observed and rule in self.forgotten):
             return False
+        self.forgotten.discard(rule)
         self.rules[rule] = Evidence(1, 0)
         self.changed_last.add(rule)
         return True
+
+    def forget_refuted(self, below: float, least_evidence: int = 4) -> None:
+        """Drop rules the evidence has clearly turned against, so that knowledge stays small."""
+        for rule in [r for r, e in self.rules.items()
+                     if e.total >= least_evidence and e.expectation < below]:
+            del self.rules[rule]
+            self.forgotten.add(rule)
+            self.changed_last.discard(rule)
 
     def usable(self, config: AgentConfig, rng: np.random.Generator,
                nothing_happened: bool) -> list[tuple[Rule, float]]:
@@ -117,6 +129,7 @@ class Hypothesizer:
             made.extend(self._corrections(step, codebook, applied, agent_glyph))
         for rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
+        knowledge.forget_refuted(self.config.forget_below)
 
     # --- evidence -------------------------------------------------------------------------
     def _weigh(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook) -> None:
@@ -175,6 +188,16 @@ class Hypothesizer:
         changed = [tuple(p) for p in np.argwhere(step.changed).tolist()]
         clusters: list[list[tuple[int, int]]] = []
         placed: set[tuple[int, int]] = set()
+        direction = DIRECTION.get(step.action)
+        if direction and agent_glyph is not None:
+            # what the agent did happens along its line of movement: where it stood, where it
+            # went, and what it pushed; changes beside that line are someone else's doing
+            (r, c), (dr, dc) = step.agent_before, direction
+            line = [(r + k * dr, c + k * dc) for k in range(MAX_CLUSTER)]
+            own = [cell for cell in line if cell in changed]
+            if own:
+                clusters.append(own)
+                placed.update(own)
         for start in changed:
             if start in placed:
                 continue
@@ -202,7 +225,6 @@ class Hypothesizer:
                 clusters.append([cell])
         before = step.before
         focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
-        direction = DIRECTION.get(step.action)
         if not clusters and direction and step.values_before != step.values_after:
             # only values changed (a delivery, a bump that scored): the agent is the cause
             clusters.append([step.agent_before])
@@ -216,7 +238,20 @@ class Hypothesizer:
                             continue
                         if int(before[PAD + near[0], PAD + near[1]]) in focus_codes:
                             cluster.append(near)
-        return clusters
+        # a lone change has no visible cause: each known neighbour is a hypothesis, and
+        # evidence will keep the right one (a cat turns where a wall is ahead of it)
+        paired = []
+        for cluster in clusters:
+            if len(cluster) == 1 and step.changed[cluster[0]]:
+                (r, c), = cluster
+                for dr, dc in NEIGHBOURS:
+                    near = (r + dr, c + dc)
+                    if _inside(near, step) and step.attended[near] and \
+                            before[PAD + near[0], PAD + near[1]] != UNKNOWN:
+                        paired.append([cluster[0], near])
+            else:
+                paired.append(cluster)
+        return paired
 
     def _rules_from(self, cluster: list[tuple[int, int]], step: StepChanges,
                     codebook: Codebook) -> list[Rule]:
@@ -278,13 +313,13 @@ class Hypothesizer:
                 variant = rule
                 for _ in range(3):
                     variant = variant.rotated()
-                    knowledge.add(variant)
+                    knowledge.add(variant, observed=False)
         else:
             knowledge.add(rule)
             if self.independence:
                 for action in self.actions:
                     if action != rule.action:
-                        knowledge.add(rule.for_action(action))
+                        knowledge.add(rule.for_action(action), observed=False)
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:

@@ -1,0 +1,77 @@
+"""Run the NACE agent headless on shipped levels over several seeds and print how well and how
+fast it learned: score (at checkpoints), steps to the first reward, rules, wall time, speed.
+
+    python benchmarks/levels.py                      # the original levels, seeds 1-5, 300 steps
+    python benchmarks/levels.py --levels food pong --steps 600 --seeds 1 2 3 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.runner import run
+from nace_cli.world import GridWorld, resolve_level
+
+ORIGINAL = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
+            "sokoban-puzzle", "cup-on-table", "food-with-cat"]
+CHECKPOINTS = (50, 100, 200, 300, 600)
+
+
+def one_run(job: tuple[str, int, int]) -> dict:
+    level_name, seed, steps = job
+    env = GridWorld(resolve_level(level_name))
+    agent = NaceAgent(env.spec, AgentConfig(), seed=seed)
+    result = run(env, agent, steps, seed)
+    half = steps // 2
+    first_half = result.score_at.get(half, 0)
+    return {
+        "level": level_name, "seed": seed, "score": result.score,
+        "checkpoints": {k: result.score_at[k] for k in CHECKPOINTS if k in result.score_at},
+        "first_reward": result.first_reward_step, "rules": len(agent.knowledge.rules),
+        "seconds": result.seconds, "slowest": result.slowest_step,
+        "events": dict(result.events), "behaviours": dict(result.behaviours),
+        "halves": (first_half, result.score - first_half),
+    }
+
+
+def main(argv: list[str]) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--levels", nargs="+", default=ORIGINAL)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3, 4, 5])
+    parser.add_argument("--steps", type=int, default=300)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--verbose", action="store_true", help="one line per run as well")
+    args = parser.parse_args(argv)
+    jobs = [(level, seed, args.steps) for level in args.levels for seed in args.seeds]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(one_run, jobs))
+    marks = [k for k in CHECKPOINTS if k <= args.steps]
+    header = (f"{'level':16} {'mean score':>10} {'per seed':>22} "
+              + " ".join(f"{'@' + str(k):>6}" for k in marks)
+              + f" {'1st rwd':>8} {'rules':>6} {'wall s':>7} {'steps/s':>8} {'max step s':>10}")
+    print(f"{args.steps} steps, seeds {' '.join(map(str, args.seeds))}")
+    print(header)
+    for level in args.levels:
+        rows = [r for r in results if r["level"] == level]
+        scores = [r["score"] for r in rows]
+        firsts = [r["first_reward"] for r in rows if r["first_reward"] is not None]
+        seconds = statistics.mean(r["seconds"] for r in rows)
+        at = " ".join(f"{statistics.mean(r['checkpoints'].get(k, 0) for r in rows):6.1f}"
+                      for k in marks)
+        first = f"{statistics.mean(firsts):8.1f}" if firsts else f"{'-':>8}"
+        print(f"{level:16} {statistics.mean(scores):10.1f} {' '.join(map(str, scores)):>22} {at}"
+              f" {first} {statistics.mean(r['rules'] for r in rows):6.0f} {seconds:7.2f}"
+              f" {args.steps / seconds:8.0f} {max(r['slowest'] for r in rows):10.3f}")
+        if args.verbose:
+            for r in rows:
+                print(f"    seed {r['seed']}: score {r['score']} halves {r['halves']} "
+                      f"events {r['events']} behaviours {r['behaviours']}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
