@@ -53,13 +53,14 @@ class NaceAgent:
         self.last_step: Optional[StepChanges] = None
         self.last_decision: Optional[Decision] = None
         self._applied: Optional[dict[tuple[int, int], Rule]] = None
+        self._unsure: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
         """The first observation of an episode: the map starts empty, the rules stay."""
         self.belief.forget()
-        self._expected_grid, self._applied = None, None
+        self._expected_grid, self._applied, self._unsure = None, None, []
         self.last_step = observe(self.belief, observation, None, None,
                                  self.config.state_tracking)
         self._track_focus(self.last_step)
@@ -68,7 +69,7 @@ class NaceAgent:
         """Take in the observation that followed the last decision, and learn from it."""
         action = self.last_decision.action if self.last_decision else None
         step = observe(self.belief, observation, action, self._expected_grid,
-                       self.config.state_tracking)
+                       self.config.state_tracking, self._unsure)
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
         self.last_step = step
@@ -151,10 +152,11 @@ class NaceAgent:
     def _remember_expectation(self, expected: Optional[Prediction]) -> None:
         if expected is None:
             self._expected_grid = self.belief.grid.copy()
-            self._applied = None
+            self._applied, self._unsure = None, []
             return
         grid = np.frombuffer(expected.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
         self._expected_grid = grid
         unflat = self.belief.unflat
-        self._applied = {unflat(cell): compiled.rule
-                         for cell, compiled in (expected.applied or {}).items()}
+        applied = expected.applied or {}
+        self._applied = {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()}
+        self._unsure = [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0]

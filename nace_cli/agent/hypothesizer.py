@@ -60,14 +60,22 @@ class Knowledge:
     def expectation(self, rule: Rule) -> float:
         return self.rules[rule].expectation
 
-    forgotten: set[Rule] = field(default_factory=set)
-    """Rules dropped as refuted: not made again as variants, only when observed again."""
+    forgotten: dict[Rule, Evidence] = field(default_factory=dict)
+    """Rules dropped as refuted, with their evidence: not made again as variants, and when
+    observed again they come back with the evidence they had."""
 
-    def add(self, rule: Rule, observed: bool = True) -> bool:
-        if rule in self.rules or (not observed and rule in self.forgotten):
+    def add(self, rule: Rule, observed: bool = True, cap: int = 20) -> bool:
+        if rule in self.rules:
             return False
-        self.forgotten.discard(rule)
-        self.rules[rule] = Evidence(1, 0)
+        old = self.forgotten.pop(rule, None)
+        if old is not None:
+            if not observed:
+                self.forgotten[rule] = old
+                return False
+            old.add(True, cap)
+            self.rules[rule] = old
+        else:
+            self.rules[rule] = Evidence(1, 0)
         self.changed_last.add(rule)
         return True
 
@@ -75,8 +83,7 @@ class Knowledge:
         """Drop rules the evidence has clearly turned against, so that knowledge stays small."""
         for rule in [r for r, e in self.rules.items()
                      if e.total >= least_evidence and e.expectation < below]:
-            del self.rules[rule]
-            self.forgotten.add(rule)
+            self.forgotten[rule] = self.rules.pop(rule)
             self.changed_last.discard(rule)
 
     def usable(self, config: AgentConfig, rng: np.random.Generator,
@@ -218,7 +225,7 @@ class Hypothesizer:
         for cell in (tuple(p) for p in np.argwhere(step.mismatched & ~step.changed).tolist()):
             joined = False
             for cluster in clusters:
-                if len(cluster) < 2 and any(_adjacent(cell, other) for other in cluster):
+                if len(cluster) < MAX_CLUSTER and any(_adjacent(cell, other) for other in cluster):
                     cluster.append(cell)
                     joined = True
             if not joined:
@@ -305,6 +312,8 @@ class Hypothesizer:
 
     def _add_with_variants(self, knowledge: Knowledge, rule: Rule,
                            agent_glyph: Optional[str]) -> None:
+        if rule.is_no_change() and not (agent_glyph and rule.involves(agent_glyph)):
+            return  # that the world stays as it is needs no rule, unless the agent acted on it
         if agent_glyph is not None and rule.involves(agent_glyph):
             if not rule.on_axis():
                 return

@@ -4,7 +4,7 @@ to predict (the sets of section 3.4 of the paper)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Iterable, Optional
 
 import numpy as np
 
@@ -26,7 +26,7 @@ class StepChanges:
     changed: np.ndarray
     """Known before, seen changed now."""
     mismatched: np.ndarray
-    """Predicted otherwise than seen."""
+    """Predicted otherwise than seen, or predicted by rules that matched only in part."""
     values_before: tuple[int, ...]
     values_after: tuple[int, ...]
     agent_before: tuple[int, int]
@@ -49,9 +49,12 @@ class StepChanges:
 
 
 def observe(belief: Belief, observation: Observation, action: Optional[str],
-            expected: Optional[np.ndarray], state_tracking: bool = True) -> StepChanges:
+            expected: Optional[np.ndarray], state_tracking: bool = True,
+            unsure: Iterable[tuple[int, int]] = ()) -> StepChanges:
     """Update ``belief`` from ``observation``; ``expected`` is the padded map the agent predicted
-    for this step (None when it predicted nothing)."""
+    for this step (None when it predicted nothing), ``unsure`` the cells it predicted with rules
+    that matched only in part: those count as mispredicted even where the guess came true, since
+    the agent did not know."""
     before = belief.grid.copy()
     seen_before = belief.seen_now.copy()
     values_before = belief.values
@@ -80,6 +83,9 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
     else:
         predicted = expected[inner]
         mismatched = attended & (predicted != UNKNOWN) & (predicted != new)
+    for cell in unsure:
+        if 0 <= cell[0] < belief.height and 0 <= cell[1] < belief.width and attended[cell]:
+            mismatched[cell] = True
     return StepChanges(action, before, belief.grid.copy(), attended, changed, mismatched,
                        values_before or tuple(observation.values), tuple(observation.values),
                        agent_before)

@@ -94,7 +94,8 @@ class Prediction:
         self.certainty: float = certainty
         self.reward: float = reward
         self.objective: bool = objective
-        self.applied: Optional[dict[int, CompiledRule]] = applied
+        self.applied: Optional[dict[int, tuple[CompiledRule, float]]] = applied
+        """With ``explain``: the rule used at each predicted cell, and how well it matched."""
 
     @property
     def desired(self) -> bool:
@@ -197,7 +198,8 @@ class Predictor:
         moved = [a for a in anchors if new[a] in focus]
         moved.extend(c for c in changed if new[c] in focus and c not in anchors)
         objective = bool(changed) and self._objective_met(new, changed)
-        applied = {cell: compiled for cell, (_, compiled) in best.items()} if explain else None
+        applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled) in best.items()}
+                   if explain else None)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, applied)
 

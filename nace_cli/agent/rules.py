@@ -31,6 +31,12 @@ class Rule:
     def involves(self, glyph: str) -> bool:
         return self.result == glyph or any(value == glyph for _, _, value in self.conditions)
 
+    def is_no_change(self) -> bool:
+        """Whether the rule predicts that its cell and the values stay as they are."""
+        here = next((v for dr, dc, v in self.conditions if dr == 0 and dc == 0), None)
+        return (here == self.result and self.reward == 0
+                and self.inventory_after == self.inventory)
+
     def on_axis(self) -> bool:
         """Whether every precondition lies on the axis the action moves along."""
         axis = AXIS.get(self.action)
