@@ -189,6 +189,9 @@ def _parse_legend_entry(value: str, legend: dict[str, str], source: str, number:
     if name not in TYPES_BY_NAME:
         raise LevelError(f"unknown object type '{name}' (known: {', '.join(TYPES_BY_NAME)})",
                          source, number, column)
+    if legend.get(glyph, name) != name:  # else that type would have no glyph left to be drawn
+        raise LevelError(f"'{glyph}' already stands for {legend[glyph]}; give that type "
+                         "another glyph first", source, number, column)
     for other, other_name in list(legend.items()):
         if other_name == name:
             del legend[other]
