@@ -3,14 +3,23 @@
 from __future__ import annotations
 
 import functools
+import json
 import sys
+import time
+from pathlib import Path
 from typing import Callable, Optional
 
 import typer
 from rich.console import Console
+from rich.live import Live
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from nace_cli.agent import knowledge_file
+from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import NaceError
+from nace_cli.run_view import RunSnapshot, plain_frame, run_frame, summary_table
+from nace_cli.runner import StepReport, prepare, run, summary
 from nace_cli.world.level import resolve_level, shipped_level_names
 
 app = typer.Typer(
@@ -67,6 +76,162 @@ def play_command(
     from nace_cli.play import play_level
 
     play_level(loaded, seed=seed, slippery=slippery)
+
+
+@app.command("run")
+@reports_errors
+def run_command(
+    level: str = typer.Argument(..., help=LEVEL_HELP),
+    steps: int = typer.Option(300, min=1, help="Steps to run."),
+    seed: int = typer.Option(0, help="Seed of the world and the agent: same seed, same run."),
+    headless: bool = typer.Option(False, "--headless",
+                                  help="No map view: a progress bar, then a summary."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object at the end."),
+    save: Optional[Path] = typer.Option(
+        None, help="Where to save the knowledge (default: .nace/LEVEL.json)."),
+    load: Optional[Path] = typer.Option(None, help="Start from saved knowledge, and go on."),
+    no_save: bool = typer.Option(False, "--no-save", help="Do not save the knowledge."),
+    delay: float = typer.Option(0.0, min=0.0, help="Seconds to wait after drawing a step."),
+    horizon: int = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched."),
+    queue_bound: int = typer.Option(AgentConfig.queue_bound, min=1,
+                                    help="Most states waiting in the planner's queue."),
+    threshold: float = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
+                                    help="Truth expectation a rule needs to be used."),
+    slippery: Optional[float] = typer.Option(
+        None, min=0.0, max=1.0, help="Probability that an action is replaced by a random one."),
+    rotations: Optional[bool] = typer.Option(
+        None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's)."),
+    action_independence: Optional[bool] = typer.Option(
+        None, "--action-independence/--no-action-independence",
+        help="Copies of external-change rules for every action (default: the level's)."),
+    spatial_equivariance: bool = typer.Option(
+        True, "--spatial-equivariance/--no-spatial-equivariance",
+        help="Rules apply anywhere; off: each rule only where it was learned."),
+    attentional_bias: bool = typer.Option(
+        True, "--attentional-bias/--no-attentional-bias",
+        help="Learn from changed or mispredicted cells only; off: from every seen cell."),
+    state_tracking: bool = typer.Option(
+        True, "--state-tracking/--no-state-tracking",
+        help="Remember cells outside the view; off: only the current window is known."),
+) -> None:
+    """Let the NACE agent learn a level: observe, learn, plan, act, for --steps steps.
+
+    What it learned is saved at the end (and on Ctrl-C) as a knowledge file.
+    """
+    config = AgentConfig(horizon=horizon, queue_bound=queue_bound, threshold=threshold,
+                         rotations=rotations, action_independence=action_independence,
+                         spatial_equivariance=spatial_equivariance,
+                         attentional_bias=attentional_bias, state_tracking=state_tracking)
+    loaded_level = resolve_level(level)
+    saved = knowledge_file.load(load, loaded_level.name) if load else None
+    target = None if no_save else (save or load or knowledge_file.default_path(loaded_level.name))
+    if target is not None and target != load:
+        knowledge_file.check_writable(target)
+    env, agent = prepare(loaded_level, config, seed, slippery, saved)
+    console = Console(stderr=json_output)
+    draw = None if (headless or json_output) else _drawer(console, env, agent, delay)
+    if headless and not json_output:
+        result = _with_progress(console, env, agent, steps, seed)
+    else:
+        result = run(env, agent, steps, seed, draw)
+    figures = summary(result, agent)
+    if target is not None:
+        earlier = saved.steps if saved else 0
+        knowledge_file.save(knowledge_file.snapshot(loaded_level.name, agent.knowledge,
+                                                    agent.focus, config, earlier + result.steps),
+                            target)
+        figures["knowledge"] = str(target)
+    if json_output:
+        typer.echo(json.dumps(figures))
+    else:
+        console.print(summary_table({k: v for k, v in figures.items() if k != "knowledge"},
+                                    str(target) if target else None))
+    if result.interrupted:
+        raise typer.Exit(130)
+
+
+def _drawer(console: Console, env, agent, delay: float):
+    """A step callback that draws each step: a live view on a terminal, text frames otherwise."""
+    legend = {glyph: name for glyph, name in env.spec.glyph_names}
+    started = time.perf_counter()
+
+    def snapshot(report: StepReport) -> RunSnapshot:
+        decision = report.decision
+        elapsed = time.perf_counter() - started
+        return RunSnapshot(
+            level=env.spec.name, step=report.step, score=report.score,
+            value_names=env.spec.value_names, values=report.observation.values,
+            behaviour=decision.behaviour, plan=decision.plan,
+            rules=len(agent.knowledge.rules),
+            steps_per_second=report.step / elapsed if elapsed > 0 else 0.0,
+            world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
+            predicted=tuple(agent.rows_of(decision.final)), legend=legend,
+            events=report.observation.events)
+
+    if not console.is_terminal:
+        def draw_plain(report: StepReport) -> None:
+            typer.echo(plain_frame(snapshot(report)))
+        return draw_plain
+    live = Live(console=console, auto_refresh=False, transient=False)
+    live.start()
+
+    def draw_live(report: StepReport) -> None:
+        live.update(run_frame(snapshot(report)), refresh=True)
+        if delay:
+            time.sleep(delay)
+    draw_live.live = live  # type: ignore[attr-defined]
+    return draw_live
+
+
+def _with_progress(console: Console, env, agent, steps: int, seed: int):
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
+                  console=console, transient=True) as progress:
+        task = progress.add_task(env.spec.name, total=steps, score=0)
+
+        def advance(report: StepReport) -> None:
+            progress.update(task, completed=report.step, score=report.score)
+        return run(env, agent, steps, seed, advance)
+
+
+@app.command("rules")
+@reports_errors
+def rules_command(
+    path: Optional[Path] = typer.Argument(
+        None, help="A knowledge file (default: the most recently saved one in .nace/)."),
+    dump: bool = typer.Option(False, "--dump", help="Print the rules (the default)."),
+    json_output: bool = typer.Option(False, "--json", help="Machine-readable output."),
+    action: Optional[str] = typer.Option(None, help="Only rules of this action."),
+    min_expectation: float = typer.Option(0.0, min=0.0, max=1.0,
+                                          help="Only rules with at least this truth expectation."),
+) -> None:
+    """Print learned rules in the paper's notation, grouped by action, best first, each with
+    its truth value (frequency, confidence) and evidence counts."""
+    source = path or knowledge_file.latest()
+    saved = knowledge_file.load(source)
+    chosen = [(rule, evidence) for rule, evidence in saved.knowledge.rules.items()
+              if (action is None or rule.action == action)
+              and evidence.expectation >= min_expectation]
+    chosen.sort(key=lambda item: (item[0].action, -item[1].expectation, item[0]))
+    if json_output:
+        typer.echo(json.dumps({
+            "file": str(source), "level": saved.level, "steps": saved.steps,
+            "rules": [dict(knowledge_file.rule_to_json(rule, evidence),
+                           notation=rule.notation(), frequency=round(evidence.frequency, 4),
+                           confidence=round(evidence.confidence, 4),
+                           expectation=round(evidence.expectation, 4))
+                      for rule, evidence in chosen]}))
+        return
+    typer.echo(f"# {len(chosen)} of {len(saved.knowledge.rules)} rules of level "
+               f"'{saved.level}' after {saved.steps} steps ({source})")
+    current = None
+    for rule, evidence in chosen:
+        if rule.action != current:
+            current = rule.action
+            typer.echo(f"\n## ^{current}")
+        typer.echo(f"{rule.notation()} ({evidence.frequency:.2f}, {evidence.confidence:.2f}) "
+                   f"w+={evidence.positive} w-={evidence.negative}")
 
 
 def main() -> None:

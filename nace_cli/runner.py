@@ -9,7 +9,10 @@ from typing import Callable, Optional
 
 from nace_cli.agent.agent import BEHAVIOURS, Decision, NaceAgent
 from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.knowledge_file import SavedKnowledge
 from nace_cli.world.env import Environment, Observation
+from nace_cli.world.level import Level
+from nace_cli.world.simulator import GridWorld
 
 
 @dataclass
@@ -84,3 +87,33 @@ def run(env: Environment, agent: NaceAgent, steps: int, seed: int,
     result.score += episode_score
     result.seconds = time.perf_counter() - started
     return result
+
+
+def prepare(level: Level, config: AgentConfig, seed: int, slippery: Optional[float] = None,
+            saved: Optional[SavedKnowledge] = None) -> tuple[GridWorld, NaceAgent]:
+    """The world and the agent of one run: ``seed`` fixes both, so it fixes the trajectory."""
+    env = GridWorld(level, slippery=slippery)
+    agent = NaceAgent(env.spec, config, seed=seed,
+                      knowledge=saved.knowledge if saved else None,
+                      focus=saved.focus if saved else None)
+    return env, agent
+
+
+def summary(result: RunResult, agent: NaceAgent) -> dict:
+    """The figures of a run, as `nace run --json` prints them."""
+    return {
+        "level": result.level,
+        "seed": result.seed,
+        "steps": result.steps,
+        "score": result.score,
+        "inventory": result.inventory,
+        "rules": len(agent.knowledge.rules),
+        "seconds": round(result.seconds, 3),
+        "steps_per_second": round(result.steps_per_second, 1),
+        "behaviours": dict(result.behaviours),
+        "first_reward_step": result.first_reward_step,
+        "episodes": result.episodes,
+        "events": dict(result.events),
+        "slowest_step_seconds": round(result.slowest_step, 4),
+        "interrupted": result.interrupted,
+    }

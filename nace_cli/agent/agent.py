@@ -41,7 +41,7 @@ class NaceAgent:
                  knowledge: Optional[Knowledge] = None, focus: Optional[Focus] = None) -> None:
         self.spec = spec
         self.config = config
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng([seed, 1])  # its own stream, apart from the world's
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
         self.knowledge = knowledge if knowledge is not None else Knowledge()
@@ -118,7 +118,7 @@ class NaceAgent:
 
         config = self.config
         found = search(predictor, start, self.spec.actions, age, config.horizon,
-                       config.queue_bound)
+                       config.queue_bound, config.max_states)
         behaviour, plan = self._choose(found, predictor)
         if plan is None:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
@@ -134,6 +134,14 @@ class NaceAgent:
                             plan.final if plan else expected, certainty, found.states)
         self.last_decision = decision
         return decision
+
+    def rows_of(self, state: Optional[Prediction]) -> list[str]:
+        """A predicted state as glyph rows, for people watching."""
+        if state is None:
+            return self.belief.rows()
+        grid = np.frombuffer(state.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
+        glyphs = self.codebook.glyphs
+        return ["".join(glyphs[c] for c in row) for row in grid[PAD:-PAD, PAD:-PAD]]
 
     def _choose(self, found: SearchResult, predictor: Predictor) -> tuple[str, Optional[Plan]]:
         if found.achieve is not None:

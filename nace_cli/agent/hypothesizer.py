@@ -124,17 +124,18 @@ class Hypothesizer:
             return
         self._weigh(knowledge, step, codebook)
         agent_glyph = focus.value
-        made = []
+        made: list[tuple[tuple[int, int], Rule]] = []
         for cluster in self._clusters(step, codebook, focus, agent_glyph):
             rules = self._rules_from(cluster, step, codebook)
             if not any(step.changed[cell] for cell in cluster):
                 # a failed prediction where nothing changed says something about what the
                 # agent did, nothing about the world changing by itself
-                rules = [rule for rule in rules if agent_glyph and rule.involves(agent_glyph)]
+                rules = [(cell, rule) for cell, rule in rules
+                         if agent_glyph and rule.involves(agent_glyph)]
             made.extend(rules)
         if applied:
-            made.extend(self._corrections(step, codebook, applied, agent_glyph))
-        for rule in made:
+            made.extend(self._corrections(step, codebook, applied, agent_glyph, made))
+        for _, rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
         knowledge.forget_refuted(self.config.forget_below)
 
@@ -281,16 +282,26 @@ class Hypothesizer:
             result = int(after[PAD + cell[0], PAD + cell[1]])
             if len(conditions) < 2 or result == UNKNOWN:
                 continue
-            made.append(self._rule(step, conditions, glyph(result), cell))
+            made.append((cell, self._rule(step, conditions, glyph(result), cell)))
         return made
 
     def _corrections(self, step: StepChanges, codebook: Codebook,
-                     applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str]) -> list[Rule]:
-        """Where the rule used at a cell was wrong: the same shape with what was really there."""
-        made = []
+                     applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str],
+                     made: list[tuple[tuple[int, int], Rule]]) -> list[tuple[tuple[int, int], Rule]]:
+        """Where the rule used at a cell was wrong: the same shape with what was really there,
+        unless a rule made from this step's changes already says more about that cell (a
+        correction would otherwise generalise too far: pushing a ball is not just 'the agent
+        next to a ball')."""
+        shapes: dict[tuple[int, int], list[set]] = {}
+        for cell, rule in made:
+            shapes.setdefault(cell, []).append({(dr, dc) for dr, dc, _ in rule.conditions})
+        corrections = []
         for cell in (tuple(p) for p in np.argwhere(step.mismatched).tolist()):
             used = applied.get(cell)
             if used is None:
+                continue
+            offsets = {(dr, dc) for dr, dc, _ in used.conditions}
+            if any(offsets <= shape for shape in shapes.get(cell, ())):
                 continue
             conditions = []
             for dr, dc, _ in used.conditions:
@@ -302,8 +313,9 @@ class Hypothesizer:
                 if agent_glyph is None or all(v != agent_glyph for _, _, v in conditions):
                     continue
                 result = int(step.after[PAD + cell[0], PAD + cell[1]])
-                made.append(self._rule(step, conditions, codebook.glyph(result), cell))
-        return made
+                corrections.append((cell, self._rule(step, conditions, codebook.glyph(result),
+                                                     cell)))
+        return corrections
 
     def _rule(self, step: StepChanges, conditions, result: str, cell) -> Rule:
         where = None if self.config.spatial_equivariance else tuple(cell)

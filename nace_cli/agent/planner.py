@@ -3,7 +3,9 @@
 It looks for, in this order of preference: the shortest plan to a *desired* state (a certain
 score gain or the level's objective); the plan to the least certain state, where uncertainty
 may only sit at the last step; and the plan to the place seen longest ago. States are
-de-duplicated by map and inventory at their smallest depth, and only certain ones are expanded.
+de-duplicated by map and inventory at their smallest depth, and only certain ones are expanded;
+at most ``queue_bound`` states wait in the queue at any time, and at most ``max_states`` are
+visited in all.
 """
 
 from __future__ import annotations
@@ -34,12 +36,13 @@ class SearchResult:
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
-           age: Callable[[Prediction], int], horizon: int, queue_bound: int) -> SearchResult:
+           age: Callable[[Prediction], int], horizon: int, queue_bound: int,
+           max_states: int) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present)."""
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
-    while queue:
+    while queue and len(seen) < max_states:
         state, path = queue.popleft()
         if len(path) >= horizon:
             continue
@@ -63,7 +66,7 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
             gained = age(predicted)
             if result.explore is None or gained > result.explore.score:
                 result.explore = Plan(plan_actions, predicted, gained)
-            if len(seen) < queue_bound:
+            if len(queue) < queue_bound:
                 queue.append((predicted, plan_actions))
     result.states = len(seen)
     return result

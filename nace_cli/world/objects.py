@@ -68,8 +68,9 @@ def swap_with_agent(board: "Board", pos: Pos, direction: Pos) -> None:
     below = (old_agent[0] + 1, old_agent[1])
     if board.type_at(below).name == "table":
         board.record("cup on table")
+        elsewhere = board.random_free_cell()  # drawn while the cup still stands there
         board.put(old_agent, "free")
-        board.respawn("cup", board.random_free_cell())
+        board.respawn("cup", elsewhere)
 
 
 def push_ball(board: "Board", pos: Pos, direction: Pos) -> None:
