@@ -39,6 +39,10 @@ class CompiledRule:
     def size(self) -> int:
         return len(self.conditions)
 
+    @property
+    def changes_values(self) -> bool:
+        return self.rule.reward != 0 or self.rule.inventory_after != self.rule.inventory
+
 
 class AnchorGroup:
     """The rules of one action and inventory that can be anchored on one glyph."""
@@ -158,6 +162,7 @@ class Predictor:
             return None
         cache = self.cache
         best: dict[int, tuple] = {}
+        claim = None  # the best-ranked rule that foresees the values change
         for q in anchors:
             group = by_code.get(cells[q])
             if group is None:
@@ -173,25 +178,23 @@ class Predictor:
                 held = best.get(cell)
                 if held is None or rank > held[0]:
                     best[cell] = (rank, compiled)
+                if compiled.changes_values and (claim is None or rank > claim[0]):
+                    claim = (rank, compiled.rule)
         if not best:
             return None
         new = bytearray(cells)
         changed = []
         certainty = 1.0
-        reward_sum = 0
-        inventory_after = inventory
-        inventory_rank = None
         for cell, (rank, compiled) in best.items():
             if rank[0] < certainty:
                 certainty = rank[0]
-            reward_sum += compiled.rule.reward
-            if compiled.rule.inventory_after != inventory and (
-                    inventory_rank is None or rank > inventory_rank):
-                inventory_after, inventory_rank = compiled.rule.inventory_after, rank
             if new[cell] != compiled.result:
                 new[cell] = compiled.result
                 changed.append(cell)
-        reward = reward_sum / len(best)
+        # what happens to the values is a matter of the whole step, not of one cell: a rule
+        # that foresees a reward counts even where another rule wins its cell
+        reward, inventory_after = (claim[1].reward, claim[1].inventory_after) if claim \
+            else (0, inventory)
         if not changed and inventory_after == inventory and reward == 0 and certainty >= 1.0:
             return None
         focus = self.focus_codes
