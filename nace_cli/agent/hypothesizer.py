@@ -126,7 +126,7 @@ class Hypothesizer:
         agent_glyph = focus.value
         made: list[tuple[tuple[int, int], Rule]] = []
         for cluster in self._clusters(step, codebook, focus, agent_glyph):
-            rules = self._rules_from(cluster, step, codebook)
+            rules = self._rules_from(cluster, step, codebook, agent_glyph)
             if not any(step.changed[cell] for cell in cluster):
                 # a failed prediction where nothing changed says something about what the
                 # agent did, nothing about the world changing by itself
@@ -246,12 +246,15 @@ class Hypothesizer:
                             continue
                         if int(before[PAD + near[0], PAD + near[1]]) in focus_codes:
                             cluster.append(near)
-        # a lone change has no visible cause: each known neighbour is a hypothesis, and
-        # evidence will keep the right one (a cat turns where a wall is ahead of it)
+        # a lone change of an object has no visible cause: each known neighbour is a
+        # hypothesis, and evidence will keep the right one (a cat turns where a wall is ahead
+        # of it); something appearing out of empty floor (a respawn) has no local cause at all
         paired = []
         for cluster in clusters:
             if len(cluster) == 1 and step.changed[cluster[0]]:
                 (r, c), = cluster
+                if int(before[PAD + r, PAD + c]) not in focus_codes:
+                    continue
                 for dr, dc in NEIGHBOURS:
                     near = (r + dr, c + dc)
                     if _inside(near, step) and step.attended[near] and \
@@ -262,7 +265,7 @@ class Hypothesizer:
         return paired
 
     def _rules_from(self, cluster: list[tuple[int, int]], step: StepChanges,
-                    codebook: Codebook) -> list[Rule]:
+                    codebook: Codebook, agent_glyph: Optional[str]) -> list:
         before, after = step.before, step.after
         glyph = codebook.glyph
         made = []
@@ -282,7 +285,7 @@ class Hypothesizer:
             result = int(after[PAD + cell[0], PAD + cell[1]])
             if len(conditions) < 2 or result == UNKNOWN:
                 continue
-            made.append((cell, self._rule(step, conditions, glyph(result), cell)))
+            made.append((cell, self._rule(step, conditions, glyph(result), cell, agent_glyph)))
         return made
 
     def _corrections(self, step: StepChanges, codebook: Codebook,
@@ -314,13 +317,19 @@ class Hypothesizer:
                     continue
                 result = int(step.after[PAD + cell[0], PAD + cell[1]])
                 corrections.append((cell, self._rule(step, conditions, codebook.glyph(result),
-                                                     cell)))
+                                                     cell, agent_glyph)))
         return corrections
 
-    def _rule(self, step: StepChanges, conditions, result: str, cell) -> Rule:
+    def _rule(self, step: StepChanges, conditions, result: str, cell,
+              agent_glyph: Optional[str]) -> Rule:
         where = None if self.config.spatial_equivariance else tuple(cell)
+        reward, inventory = step.reward, step.inventory_after
+        if agent_glyph is None or (result != agent_glyph and
+                                   all(v != agent_glyph for _, _, v in conditions)):
+            # score and inventory change by what the agent does, not by the world alone
+            reward, inventory = 0, step.inventory_before
         return Rule(step.action, step.inventory_before, tuple(sorted(conditions)), result,
-                    step.reward, step.inventory_after, where)
+                    reward, inventory, where)
 
     def _add_with_variants(self, knowledge: Knowledge, rule: Rule,
                            agent_glyph: Optional[str]) -> None:
