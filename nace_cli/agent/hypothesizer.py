@@ -91,8 +91,8 @@ class Knowledge:
         """The rules to plan with: confident enough, the best of competing ones, and, after a
         step that changed nothing, each dropped at random by how unsure it is."""
         best: dict[tuple, tuple[Rule, float]] = {}
-        for rule in sorted(self.rules):
-            expectation = self.rules[rule].expectation
+        for rule, evidence in self.rules.items():  # in the order they were made: ties go to
+            expectation = evidence.expectation     # the older rule, not to a one-off surprise
             if expectation <= config.threshold:
                 continue
             if nothing_happened and rng.random() < 1.0 - expectation:

@@ -16,7 +16,7 @@ results up instead of matching rules.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Iterable, Optional
 
 from nace_cli.agent.rules import Rule
@@ -34,6 +34,8 @@ class CompiledRule:
     result: int
     expectation: float
     where: Optional[int]
+    own: Optional[int] = None
+    """For rules not about the agent: the value their own cell must hold to be considered."""
 
     @property
     def size(self) -> int:
@@ -129,8 +131,13 @@ class Predictor:
             self.rule_count += 1
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             # a rule about the agent is attended where the agent is; others where their
-            # focus objects are
+            # focus objects are, and only where their own cell holds what they need: the
+            # agent can try what it is unsure of, but a cat far from the food says nothing
+            # about what happens when a cat walks into food
             about_self = any(code == self_code for _, code in compiled.conditions)
+            if not about_self:
+                compiled = replace(compiled, own=next(
+                    (code for delta, code in compiled.conditions if delta == 0), None))
             for delta, code in compiled.conditions:
                 if code == self_code if about_self else code in self.focus_codes:
                     group = by_code.get(code)
@@ -225,6 +232,8 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
     for anchor, compiled in group.entries:
         cell = q - anchor
         if compiled.where is not None and compiled.where != cell:
+            continue
+        if compiled.own is not None and cells[cell] != compiled.own:
             continue
         matched = 0
         for delta, code in compiled.conditions:
