@@ -14,7 +14,7 @@ class AgentConfig:
     """Deepest plan the breadth-first search considers."""
     queue_bound: int = 2000
     """Most predicted states waiting in the search's queue at any time."""
-    max_states: int = 20000
+    max_states: int = 8000
     """Most distinct predicted states one search visits in all."""
     threshold: float = 0.5
     """Rules with a truth expectation at or below this are not used for planning."""

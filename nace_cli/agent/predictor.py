@@ -69,15 +69,16 @@ class AnchorGroup:
                 self.others.add(relative)
 
     def freeze(self) -> None:
+        """Fix what ``footprint`` reads: a row slice, a column slice, and any other cells."""
+        w = self.width
+        self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
+                      self.row_span[1] * w + 1, w)
         self.others_sorted = tuple(sorted(self.others))
-        self.row_step = self.width
 
     def footprint(self, cells: bytes, q: int) -> tuple:
-        """The cells around ``q`` that this group's rules read."""
-        c0, c1 = self.col_span
-        r0, r1 = self.row_span
-        w = self.row_step
-        return (cells[q + c0:q + c1 + 1], cells[q + r0 * w:q + r1 * w + 1:w],
+        """The cells around ``q`` that this group's rules read (the predictor inlines this)."""
+        a, b, c, d, w = self.spans
+        return (cells[q + a:q + b], cells[q + c:q + d:w],
                 tuple([cells[q + o] for o in self.others_sorted]))
 
 
@@ -168,25 +169,30 @@ class Predictor:
         if not by_code:
             return None
         cache = self.cache
+        positional = self.positional
         best: dict[int, tuple] = {}
         claim = None  # the best-ranked rule that foresees the values change
         for q in anchors:
             group = by_code.get(cells[q])
             if group is None:
                 continue
-            key = (id(group), group.footprint(cells, q), q if self.positional else 0)
+            a, b, c, d, w = group.spans
+            key = (group, cells[q + a:q + b], cells[q + c:q + d:w],
+                   tuple([cells[q + o] for o in group.others_sorted]) if group.others_sorted
+                   else None, q if positional else 0)
             found = cache.get(key)
             if found is None:
                 found = cache[key] = _score_around(cells, q, group)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
-            for relative, rank, compiled in found:
+            entries, anchor_claim = found
+            for relative, rank, compiled in entries:
                 cell = q + relative
                 held = best.get(cell)
                 if held is None or rank > held[0]:
                     best[cell] = (rank, compiled)
-                if compiled.changes_values and (claim is None or rank > claim[0]):
-                    claim = (rank, compiled.rule)
+            if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
+                claim = anchor_claim
         if not best:
             return None
         new = bytearray(cells)
@@ -200,14 +206,19 @@ class Predictor:
                 changed.append(cell)
         # what happens to the values is a matter of the whole step, not of one cell: a rule
         # that foresees a reward counts even where another rule wins its cell
-        reward, inventory_after = (claim[1].reward, claim[1].inventory_after) if claim \
-            else (0, inventory)
-        if not changed and inventory_after == inventory and reward == 0 and certainty >= 1.0:
+        if claim is None:
+            reward, inventory_after = 0, inventory
+        else:
+            reward, inventory_after = claim[1].reward, claim[1].inventory_after
+            if not changed and inventory_after == inventory and reward == 0 and certainty >= 1.0:
+                return None
+        if not changed and claim is None and certainty >= 1.0:
             return None
         focus = self.focus_codes
         moved = [a for a in anchors if new[a] in focus]
         moved.extend(c for c in changed if new[c] in focus and c not in anchors)
-        objective = bool(changed) and self._objective_met(new, changed)
+        objective = bool(changed) and self.objective is not None and \
+            self._objective_met(new, changed)
         applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled) in best.items()}
                    if explain else None)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
@@ -227,7 +238,8 @@ class Predictor:
 
 def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, rank,
-    rule)`` for the best rule of each cell they predict."""
+    rule)`` for the best rule of each cell they predict, and the best of them that foresees the
+    values change, if any."""
     best: dict[int, tuple] = {}
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -244,7 +256,9 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
         if held is None or rank > held[0]:
             best[-anchor] = (rank, compiled)
     if not best:
-        return ()
+        return (), None
     top = max(rank[0] for rank, _ in best.values())
-    return tuple((relative, rank, compiled) for relative, (rank, compiled) in best.items()
-                 if rank[0] == top)
+    entries = tuple((relative, rank, compiled) for relative, (rank, compiled) in best.items()
+                    if rank[0] == top)
+    claims = [(rank, compiled.rule) for _, rank, compiled in entries if compiled.changes_values]
+    return entries, max(claims, key=lambda claim: claim[0]) if claims else None
