@@ -1,0 +1,190 @@
+"""The agent learning whole levels: fixed seeds, asserted outcomes, reproducible trajectories,
+and nothing read from the simulator but the environment interface.
+
+Thresholds sit well below what the agent reached when these tests were written (measured on
+the same seeds; see the comments), so that tuning does not trip them but a broken learner does.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from typing import Optional
+
+import pytest
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.runner import StepReport, prepare, run
+from nace_cli.world import GridWorld, Observation, parse_level, resolve_level
+from nace_cli.world.env import EnvSpec
+
+ROOM = """\
+name: room
+description: a 7 x 5 room with food
+map:
+ooooooo
+ox   fo
+o     o
+o     o
+ooooooo
+"""
+
+
+def trajectory(env, agent: NaceAgent, steps: int, seed: int):
+    """Run, recording every action, behaviour and observation."""
+    record: list = []
+
+    def on_step(report: StepReport) -> None:
+        record.append((report.decision.action, report.decision.behaviour, report.observation,
+                       report.score))
+
+    result = run(env, agent, steps, seed, on_step)
+    return result, record
+
+
+def knowledge_of(agent: NaceAgent) -> dict:
+    return {rule: (e.positive, e.negative) for rule, e in agent.knowledge.rules.items()}
+
+
+# --- learning ------------------------------------------------------------------------------
+
+
+def test_the_agent_learns_to_collect_food_in_the_food_level():
+    # measured: seed 0 scores 21 in 150 steps (seeds 0-9: 15 to 22), first food at step 12
+    env, agent = prepare(resolve_level("food"), AgentConfig(), seed=0)
+    result = run(env, agent, 150, seed=0)
+    assert result.steps == 150
+    assert result.score >= 10
+    assert result.first_reward_step is not None and result.first_reward_step <= 40
+    assert result.events["food taken"] == result.score
+    assert result.behaviours["ACHIEVE"] >= 20
+    # it learned the moves in all four directions, and what food does
+    actions = {rule.action for rule in agent.knowledge.rules}
+    assert actions == {"left", "right", "up", "down"}
+    assert any(rule.reward == 1 and rule.result == "x" for rule in agent.knowledge.rules)
+
+
+def test_the_agent_learns_a_small_room_quickly():
+    # measured (100 steps): seeds 0-9 score 31 to 37, first food by step 10; before the
+    # predictor stopped applying half-matching rules about food far from the agent, seeds 5, 6
+    # and 9 stayed curious and scored 8, 5 and 3
+    level = parse_level(ROOM, source="<room>")
+    scores = []
+    for seed in range(10):
+        env = GridWorld(level)
+        agent = NaceAgent(env.spec, AgentConfig(), seed=seed)
+        result = run(env, agent, 100, seed)
+        assert result.first_reward_step is not None and result.first_reward_step <= 25, seed
+        assert result.score >= 12, (seed, result.score)
+        scores.append(result.score)
+    assert sum(scores) >= 200
+
+
+def test_knowledge_carries_over_to_a_new_run():
+    # measured: after 150 steps of seed 0, seeds 1-3 find food at step 11, 9, 9 (a fresh agent:
+    # 14, 22, 22)
+    level = resolve_level("food")
+    env, trained = prepare(level, AgentConfig(), seed=0)
+    run(env, trained, 150, seed=0)
+    for seed in (1, 2, 3):
+        env = GridWorld(level)
+        agent = NaceAgent(env.spec, AgentConfig(), seed=seed,
+                          knowledge=copy.deepcopy(trained.knowledge),
+                          focus=copy.deepcopy(trained.focus))
+        result = run(env, agent, 30, seed)
+        assert result.first_reward_step is not None and result.first_reward_step <= 15
+        assert result.behaviours["BABBLE"] <= 1
+
+
+# --- the same seed, the same run -----------------------------------------------------------
+
+
+BOUNDED = AgentConfig(max_states=3000)
+"""A smaller planning budget, only to keep these runs fast whatever the agent's speed."""
+
+
+@pytest.mark.parametrize("name, seed, steps", [("food", 4, 80), ("food-with-cat", 4, 40)])
+def test_same_seed_gives_the_same_trajectory(name, seed, steps):
+    level = resolve_level(name)
+    runs = []
+    for _ in range(2):
+        env, agent = prepare(level, BOUNDED, seed=seed)
+        result, record = trajectory(env, agent, steps, seed=seed)
+        runs.append((result, record, knowledge_of(agent)))
+    (first, record1, rules1), (second, record2, rules2) = runs
+    assert len(record1) == steps
+    assert [r[0] for r in record1] == [r[0] for r in record2]
+    assert record1 == record2  # actions, behaviours, observations and scores
+    assert (first.score, first.steps, dict(first.behaviours)) == \
+        (second.score, second.steps, dict(second.behaviours))
+    assert rules1 == rules2
+
+
+def test_a_different_seed_can_give_a_different_run():
+    level = resolve_level("food")
+    records = []
+    for seed in (0, 1, 2):
+        env, agent = prepare(level, BOUNDED, seed=seed)
+        records.append(trajectory(env, agent, 30, seed)[1])
+    assert len({tuple((a, o) for a, _, o, _ in record) for record in records}) > 1
+
+
+# --- only the environment interface ------------------------------------------------------
+
+
+class Narrow:
+    """An environment that is nothing but ``spec``, ``reset`` and ``step``: the world is out of
+    reach, and observations are rebuilt without their narration (``events``), which is for
+    people and not something the agent may learn from."""
+
+    __slots__ = ("spec", "_calls")
+
+    def __init__(self, world: GridWorld) -> None:
+        self.spec: EnvSpec = world.spec
+        self._calls = (world.reset, world.step)
+
+    @staticmethod
+    def _plain(observation: Observation) -> Observation:
+        return replace(observation, events=())
+
+    def reset(self, seed: Optional[int] = None) -> Observation:
+        return self._plain(self._calls[0](seed))
+
+    def step(self, action: str) -> Observation:
+        return self._plain(self._calls[1](action))
+
+
+@pytest.mark.parametrize("name, seed, steps", [("food", 1, 60), ("food-with-cat", 2, 40)])
+def test_the_agent_needs_only_spec_reset_and_step(name, seed, steps):
+    level = resolve_level(name)
+    env, agent = prepare(level, BOUNDED, seed=seed)
+    direct, direct_record = trajectory(env, agent, steps, seed=seed)
+    direct_rules = knowledge_of(agent)
+
+    narrow = Narrow(GridWorld(level))
+    assert not hasattr(narrow, "render_rows") and not hasattr(narrow, "level")
+    agent = NaceAgent(narrow.spec, BOUNDED, seed=seed)
+    wrapped, wrapped_record = trajectory(narrow, agent, steps, seed=seed)
+
+    assert [r[0] for r in wrapped_record] == [r[0] for r in direct_record]
+    assert [r[2].window for r in wrapped_record] == [r[2].window for r in direct_record]
+    assert wrapped.score == direct.score
+    assert knowledge_of(agent) == direct_rules
+
+
+def test_the_agent_knows_only_what_its_window_showed():
+    level = resolve_level("food")
+    env = GridWorld(level)
+    agent = NaceAgent(env.spec, AgentConfig(), seed=0)
+    observation = env.reset(0)
+    agent.start(observation)
+    rows = agent.belief.rows()
+    seen = {cell for cell, _ in observation.cells()}
+    for r, row in enumerate(rows):
+        for c, glyph in enumerate(row):
+            if (r, c) in seen:
+                assert glyph == env.render_rows()[r][c]
+            else:
+                assert glyph == "."
+    assert len(seen) < level.width * level.height  # the window is smaller than the map

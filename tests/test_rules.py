@@ -1,0 +1,680 @@
+"""Units of the agent's reasoning: evidence, rules and their notation, rule induction from
+hand-drawn steps, choosing usable rules, prediction and planning on tiny hand-drawn maps.
+
+Offsets in these tests are written as the paper writes them, ``(dx, dy)``: ``dx`` is the column
+offset (grows to the right), ``dy`` the row offset (grows downwards). ``Rule`` keeps them as
+``(drow, dcol, glyph)``; the helper ``rule`` below does the conversion in one place.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from collections import deque
+from typing import Optional
+
+import numpy as np
+import pytest
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.hypothesizer import Knowledge
+from nace_cli.agent.planner import Plan, search
+from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.rules import Evidence, Rule
+from nace_cli.agent.state import PAD, Belief, Codebook
+from nace_cli.world.env import EnvSpec, Observation
+
+MOVES4 = ("left", "right", "up", "down")
+
+
+def art(text: str) -> list[str]:
+    """The rows of a frame drawn in a triple-quoted string, padded to a rectangle."""
+    lines = textwrap.dedent(text).strip("\n").split("\n")
+    width = max(len(line.rstrip()) for line in lines)
+    return [line.rstrip().ljust(width) for line in lines]
+
+
+def rule(action: str, cells: dict[tuple[int, int], str], result: str, reward: int = 0,
+         inventory: tuple[int, ...] = (), inventory_after: Optional[tuple[int, ...]] = None,
+         where: Optional[tuple[int, int]] = None) -> Rule:
+    """A rule from ``{(dx, dy): glyph}`` preconditions."""
+    conditions = tuple(sorted((dy, dx, glyph) for (dx, dy), glyph in cells.items()))
+    return Rule(action, inventory, conditions, result, reward,
+                inventory if inventory_after is None else inventory_after, where)
+
+
+def all_turns(r: Rule) -> list[Rule]:
+    """The rule and its three quarter turns."""
+    out = [r]
+    for _ in range(3):
+        out.append(out[-1].rotated())
+    return out
+
+
+def notations(rules) -> set[str]:
+    return {r.notation() for r in rules}
+
+
+# --- evidence ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("positive, negative, frequency, confidence, expectation", [
+    (1, 0, 1.0, 1 / 2, 0.75),
+    (3, 1, 0.75, 4 / 5, 0.7),
+    (1, 3, 0.25, 4 / 5, 0.3),
+    (2, 2, 0.5, 4 / 5, 0.5),
+    (9, 0, 1.0, 9 / 10, 0.95),
+    (0, 0, 0.5, 0.0, 0.5),
+])
+def test_evidence_truth_values(positive, negative, frequency, confidence, expectation):
+    evidence = Evidence(positive, negative)
+    assert evidence.total == positive + negative
+    assert evidence.frequency == pytest.approx(frequency)
+    assert evidence.confidence == pytest.approx(confidence)
+    assert evidence.expectation == pytest.approx(expectation)
+    # the definitions themselves: c = w / (w + 1), e = (f - 1/2) c + 1/2
+    w = positive + negative
+    assert evidence.confidence == pytest.approx(w / (w + 1))
+    assert evidence.expectation == pytest.approx((frequency - 0.5) * confidence + 0.5)
+
+
+def test_new_evidence_is_one_positive_observation():
+    evidence = Evidence()
+    assert (evidence.positive, evidence.negative) == (1, 0)
+    assert evidence.expectation == pytest.approx(0.75)
+
+
+def test_evidence_below_the_cap_just_counts():
+    cap = AgentConfig().evidence_cap
+    assert cap == 20
+    evidence = Evidence(5, 5)
+    evidence.add(False, cap)
+    assert (evidence.positive, evidence.negative) == (5, 6)
+    evidence.add(True, cap)
+    assert (evidence.positive, evidence.negative) == (6, 6)
+
+
+@pytest.mark.parametrize("start, positive, after", [
+    ((19, 0), True, (20, 0)),    # reaching the cap still counts
+    ((20, 0), True, (20, 0)),    # at the cap with nothing to replace: no change
+    ((15, 5), True, (16, 4)),    # a positive replaces a negative
+    ((15, 5), False, (14, 6)),   # a negative replaces a positive
+    ((0, 20), True, (1, 19)),
+    ((20, 0), False, (19, 1)),
+    ((0, 20), False, (0, 20)),
+])
+def test_evidence_at_the_cap_replaces_the_other_sign(start, positive, after):
+    cap = AgentConfig().evidence_cap
+    evidence = Evidence(*start)
+    evidence.add(positive, cap)
+    assert (evidence.positive, evidence.negative) == after
+    assert evidence.total <= cap
+
+
+def test_capped_evidence_can_be_unlearned():
+    """A rule confirmed a hundred times is refuted after a dozen failures, not a hundred."""
+    cap = AgentConfig().evidence_cap
+    evidence = Evidence()
+    for _ in range(100):
+        evidence.add(True, cap)
+    assert (evidence.positive, evidence.negative) == (20, 0)
+    for _ in range(10):
+        evidence.add(False, cap)
+    assert (evidence.positive, evidence.negative) == (10, 10)
+    assert evidence.expectation == pytest.approx(0.5)
+    evidence.add(False, cap)
+    assert (evidence.positive, evidence.negative) == (9, 11)
+    assert evidence.expectation < 0.5
+    for _ in range(50):
+        evidence.add(False, cap)
+    assert (evidence.positive, evidence.negative) == (0, 20)
+
+
+# --- rules: rotation and notation ---------------------------------------------------------
+
+STEP_RIGHT = rule("right", {(-1, 0): "x", (0, 0): " "}, "x")
+"""The paper's 'agent interacting with empty space': the cell ahead becomes the agent."""
+LEAVE_RIGHT = rule("right", {(0, 0): "x", (1, 0): " "}, " ")
+"""The paper's 'empty space interacting with agent': the agent's cell becomes free."""
+
+
+def test_notation_is_the_papers_with_dx_as_the_column_offset():
+    assert STEP_RIGHT.conditions == ((0, -1, "x"), (0, 0, " "))  # (drow, dcol, glyph)
+    assert STEP_RIGHT.notation() == \
+        "<(v=[], c[-1, 0]='x', c[ 0, 0]=' ', ^right) => (v=[], c[ 0, 0]='x', R(r)=0)>"
+    assert LEAVE_RIGHT.notation() == \
+        "<(v=[], c[ 0, 0]='x', c[ 1, 0]=' ', ^right) => (v=[], c[ 0, 0]=' ', R(r)=0)>"
+    below = Rule("down", (), ((0, 0, "x"), (1, 0, "o")), "x", 0, ())  # wall one row below
+    assert below.notation() == \
+        "<(v=[], c[ 0, 0]='x', c[ 0, 1]='o', ^down) => (v=[], c[ 0, 0]='x', R(r)=0)>"
+
+
+def test_notation_with_inventory_reward_and_place():
+    door = rule("right", {(-1, 0): "x", (0, 0): "D"}, "x", inventory=(1, 0),
+                inventory_after=(0, 0))
+    assert door.notation() == \
+        "<(v=[1,0], c[-1, 0]='x', c[ 0, 0]='D', ^right) => (v=[0,0], c[ 0, 0]='x', R(r)=0)>"
+    food = rule("up", {(0, 0): "f", (0, 1): "x"}, "x", reward=1)
+    assert food.notation() == \
+        "<(v=[], c[ 0, 0]='f', c[ 0, 1]='x', ^up) => (v=[], c[ 0, 0]='x', R(r)=1)>"
+    fence = rule("left", {(0, 0): "z", (1, 0): "x"}, "x", reward=-1)
+    assert fence.notation().endswith("R(r)=-1)>")
+    placed = rule("right", {(-1, 0): "x", (0, 0): " "}, "x", where=(2, 5))  # row 2, column 5
+    assert placed.notation() == \
+        "<(v=[], c[-1, 0]='x', c[ 0, 0]=' ', at(5,2), ^right) => (v=[], c[ 0, 0]='x', R(r)=0)>"
+
+
+def test_notation_orders_preconditions_by_dx_then_dy():
+    r = rule("right", {(0, 0): " ", (-2, 0): "o", (-1, 0): "x"}, "x")
+    text = r.notation()
+    assert text.index("c[-2, 0]") < text.index("c[-1, 0]") < text.index("c[ 0, 0]")
+
+
+def test_four_quarter_turns_give_back_the_rule():
+    for r in (STEP_RIGHT, LEAVE_RIGHT, rule("up", {(0, 0): "x", (0, -2): "o", (0, -1): "#"}, "x")):
+        turns = all_turns(r)
+        assert turns[3].rotated() == r
+        assert len(set(turns)) == 4
+
+
+def test_turns_go_right_down_left_up():
+    assert [r.action for r in all_turns(STEP_RIGHT)] == ["right", "down", "left", "up"]
+    assert STEP_RIGHT.rotated().rotated().rotated().rotated().action == "right"
+    assert rule("up", {(0, 0): "x", (0, 1): " "}, " ").rotated().action == "right"
+
+
+def test_offsets_turn_with_the_action():
+    """Whatever stands behind the agent as it moves stays behind it after the turn."""
+    far = rule("right", {(0, 0): "x", (2, 0): "o"}, "x", reward=3, inventory=(1,),
+               inventory_after=(2,))
+    expected_offsets = [(2, 0), (0, 2), (-2, 0), (0, -2)]  # (dx, dy): ahead of a right, down,
+    for turned, (dx, dy) in zip(all_turns(far), expected_offsets):  # left and up move
+        assert set(turned.conditions) == {(0, 0, "x"), (dy, dx, "o")}
+        assert (turned.result, turned.reward, turned.inventory, turned.inventory_after) == \
+            ("x", 3, (1,), (2,))
+    assert notations(all_turns(STEP_RIGHT)) == {
+        "<(v=[], c[-1, 0]='x', c[ 0, 0]=' ', ^right) => (v=[], c[ 0, 0]='x', R(r)=0)>",
+        "<(v=[], c[ 0,-1]='x', c[ 0, 0]=' ', ^down) => (v=[], c[ 0, 0]='x', R(r)=0)>",
+        "<(v=[], c[ 0, 0]=' ', c[ 1, 0]='x', ^left) => (v=[], c[ 0, 0]='x', R(r)=0)>",
+        "<(v=[], c[ 0, 0]=' ', c[ 0, 1]='x', ^up) => (v=[], c[ 0, 0]='x', R(r)=0)>",
+    }
+
+
+def test_on_axis_and_no_change():
+    assert STEP_RIGHT.on_axis() and STEP_RIGHT.rotated().on_axis()
+    assert not rule("right", {(0, 0): "x", (0, 1): "o"}, "x").on_axis()
+    assert not rule("up", {(0, 0): "x", (1, 0): "o"}, "x").on_axis()
+    assert rule("right", {(0, 0): "x", (1, 0): "o"}, "x").is_no_change()
+    assert not STEP_RIGHT.is_no_change()
+    assert not rule("right", {(0, 0): "x", (1, 0): "o"}, "x", reward=1).is_no_change()
+
+
+# --- rule induction, through a scripted environment ----------------------------------------
+
+
+class ScriptedEnv:
+    """An environment that shows hand-drawn frames one after the other, whatever the action;
+    the whole map is in view."""
+
+    def __init__(self, frames: list[str], symmetric: bool = True,
+                 scores: Optional[list[int]] = None, actions: tuple[str, ...] = MOVES4) -> None:
+        self.frames = [art(frame) for frame in frames]
+        height, width = len(self.frames[0]), len(self.frames[0][0])
+        self.scores = scores or [0] * len(self.frames)
+        self.spec = EnvSpec(name="scripted", actions=actions, value_names=("score",),
+                            map_shape=(height, width), view=(width, height),
+                            symmetric=symmetric, action_independent=True, objective=None)
+        self.time = 0
+        self.actions: list[str] = []
+
+    def _observe(self) -> Observation:
+        rows = self.frames[self.time]
+        agent = next((r, c) for r, row in enumerate(rows) for c, g in enumerate(row) if g == "x")
+        reward = self.scores[self.time] - (self.scores[self.time - 1] if self.time else 0)
+        return Observation(tuple(rows), (0, 0), agent, (self.scores[self.time],), reward, False)
+
+    def reset(self, seed: Optional[int] = None) -> Observation:
+        self.time = 0
+        return self._observe()
+
+    def step(self, action: str) -> Observation:
+        self.actions.append(action)
+        self.time += 1
+        return self._observe()
+
+
+class ScriptedAgent(NaceAgent):
+    """The real agent, except that the action it takes is given (its planning, prediction and
+    learning run as always; only the choice among the planner's answers is replaced)."""
+
+    forced: deque
+
+    def _choose(self, found, predictor):
+        action = self.forced.popleft()
+        return "SCRIPTED", Plan((action,), None, 0.0)
+
+
+def drive(frames: list[str], actions: str, symmetric: bool = True,
+          scores: Optional[list[int]] = None) -> ScriptedAgent:
+    env = ScriptedEnv(frames, symmetric=symmetric, scores=scores)
+    agent = ScriptedAgent(env.spec, AgentConfig(), seed=0)
+    agent.forced = deque(actions.split())
+    agent.start(env.reset(0))
+    for action in actions.split():
+        decision = agent.decide()
+        assert decision.action == action
+        agent.learn(env.step(decision.action))
+    assert env.actions == actions.split()
+    return agent
+
+
+CORRIDOR = [
+    """
+    oooooo
+    ox   o
+    oooooo
+    """, """
+    oooooo
+    o x  o
+    oooooo
+    """, """
+    oooooo
+    o  x o
+    oooooo
+    """, """
+    oooooo
+    o   xo
+    oooooo
+    """, """
+    oooooo
+    o   xo
+    oooooo
+    """,
+]
+
+MOVE_RULES = notations(all_turns(STEP_RIGHT) + all_turns(LEAVE_RIGHT))
+"""Appendix G: agent interacting with empty space, and empty space with the agent."""
+WALL_RULES = notations(
+    all_turns(rule("right", {(0, 0): "x", (1, 0): "o"}, "x"))       # agent stays
+    + all_turns(rule("right", {(-1, 0): "x", (0, 0): "o"}, "o")))   # wall stays
+"""Appendix G: agent interacting with wall, and wall with the agent."""
+
+
+def test_one_step_into_free_space_teaches_moving_in_all_four_directions():
+    agent = drive(CORRIDOR[:2], "right")
+    assert agent.focus.value == "x"
+    learned = agent.knowledge.rules
+    assert notations(learned) == MOVE_RULES
+    assert len(learned) == 8
+    # the observed rules and their derived variants start with one positive observation each
+    assert all((e.positive, e.negative) == (1, 0) for e in learned.values())
+    assert "<(v=[], c[-1, 0]='x', c[ 0, 0]=' ', ^right) => (v=[], c[ 0, 0]='x', R(r)=0)>" \
+        in notations(learned)
+    assert "<(v=[], c[ 0, 0]='x', c[ 1, 0]=' ', ^right) => (v=[], c[ 0, 0]=' ', R(r)=0)>" \
+        in notations(learned)
+
+
+def test_moving_on_gives_positive_evidence_to_the_move_rules():
+    agent = drive(CORRIDOR[:4], "right right right")
+    learned = agent.knowledge.rules
+    assert notations(learned) == MOVE_RULES
+    assert learned[STEP_RIGHT].positive == 3 and learned[STEP_RIGHT].negative == 0
+    assert learned[LEAVE_RIGHT].positive == 3 and learned[LEAVE_RIGHT].negative == 0
+    assert learned[STEP_RIGHT.rotated()].positive == 1  # variants: no evidence from the parent
+
+
+def learned_predictor(agent: NaceAgent) -> tuple[Predictor, Prediction]:
+    """A predictor with every rule the agent holds (``agent.predictor()`` may drop rules at
+    random after a step that changed nothing)."""
+    codes = agent.codebook.codes
+    rules = [(r, e.expectation) for r, e in sorted(agent.knowledge.rules.items())]
+    predictor = Predictor(rules, codes, agent.belief.padded_width,
+                          [codes[g] for g in agent.focus.members if g in codes],
+                          where=agent.belief.flat, self_code=codes[agent.focus.value])
+    return predictor, agent.present(predictor)
+
+
+def test_prediction_after_learning_a_move():
+    agent = drive(CORRIDOR[:2], "right")
+    predictor, start = learned_predictor(agent)
+    right = predictor.predict(start.cells, start.anchors, start.inventory, "right")
+    assert agent.rows_of(right) == art(CORRIDOR[2])
+    assert right.certainty == 1.0
+    left = predictor.predict(start.cells, start.anchors, start.inventory, "left")
+    assert agent.rows_of(left) == art(CORRIDOR[0])  # learned from a step right only
+    assert left.certainty == 1.0
+
+
+def test_bumping_into_a_wall_teaches_that_agent_and_wall_stay():
+    agent = drive(CORRIDOR, "right right right right")
+    learned = notations(agent.knowledge.rules)
+    assert WALL_RULES <= learned
+    assert "<(v=[], c[ 0, 0]='x', c[ 1, 0]='o', ^right) => (v=[], c[ 0, 0]='x', R(r)=0)>" \
+        in learned
+    assert "<(v=[], c[-1, 0]='x', c[ 0, 0]='o', ^right) => (v=[], c[ 0, 0]='o', R(r)=0)>" \
+        in learned
+    # "16 (minimum with walls and free space)"
+    assert learned == MOVE_RULES | WALL_RULES
+
+
+def test_after_the_bump_moving_into_the_wall_is_predicted_to_change_nothing():
+    agent = drive(CORRIDOR, "right right right right")
+    predictor, start = learned_predictor(agent)
+    assert predictor.predict(start.cells, start.anchors, start.inventory, "right") is None
+    left = predictor.predict(start.cells, start.anchors, start.inventory, "left")
+    assert left is not None and left.certainty == 1.0
+    assert agent.rows_of(left)[1] == "o  x o"
+
+
+def test_without_symmetry_no_rotated_variants_are_made():
+    agent = drive(CORRIDOR[:2], "right", symmetric=False)
+    assert notations(agent.knowledge.rules) == notations([STEP_RIGHT, LEAVE_RIGHT])
+    agent = drive(CORRIDOR, "right right right right", symmetric=False)
+    assert {r.action for r in agent.knowledge.rules} == {"right"}
+    assert len(agent.knowledge.rules) == 4
+
+
+def test_eating_food_teaches_a_rewarded_rule_in_every_direction():
+    frames = ["""
+        oooooo
+        oxf  o
+        oooooo
+        """, """
+        oooooo
+        o x  o
+        oooooo
+        """]
+    agent = drive(frames, "right", scores=[0, 1])
+    learned = notations(agent.knowledge.rules)
+    eat = rule("right", {(-1, 0): "x", (0, 0): "f"}, "x", reward=1)
+    assert notations(all_turns(eat)) <= learned
+    assert "<(v=[], c[-1, 0]='x', c[ 0, 0]='f', ^right) => (v=[], c[ 0, 0]='x', R(r)=1)>" \
+        in learned
+
+
+# --- which rules are used ------------------------------------------------------------------
+
+
+def test_usable_drops_rules_at_or_below_the_threshold():
+    knowledge = Knowledge()
+    strong = rule("right", {(-1, 0): "x", (0, 0): " "}, "x")
+    even = rule("right", {(0, 0): "x", (1, 0): " "}, " ")
+    weak = rule("left", {(1, 0): "x", (0, 0): " "}, "x")
+    knowledge.rules = {strong: Evidence(1, 0), even: Evidence(2, 2), weak: Evidence(1, 3)}
+    rng = np.random.default_rng(0)
+    usable = dict(knowledge.usable(AgentConfig(), rng, nothing_happened=False))
+    assert usable == {strong: pytest.approx(0.75)}
+    # the threshold is exclusive: at 0.75, a rule with expectation 0.75 is dropped as well
+    assert knowledge.usable(AgentConfig(threshold=0.75), rng, nothing_happened=False) == []
+    usable = dict(knowledge.usable(AgentConfig(threshold=0.2), rng, nothing_happened=False))
+    assert set(usable) == {strong, even, weak}
+
+
+def test_usable_keeps_the_better_of_two_rules_with_the_same_cause():
+    knowledge = Knowledge()
+    moves = rule("right", {(-1, 0): "x", (0, 0): "u"}, "x")
+    swaps = rule("right", {(-1, 0): "x", (0, 0): "u"}, "u")
+    other = rule("right", {(0, 0): "x", (1, 0): "u"}, "u")
+    assert moves.same_cause() == swaps.same_cause() != other.same_cause()
+    knowledge.rules = {moves: Evidence(3, 1), swaps: Evidence(9, 0), other: Evidence(1, 0)}
+    usable = dict(knowledge.usable(AgentConfig(), np.random.default_rng(0), False))
+    assert usable == {swaps: pytest.approx(0.95), other: pytest.approx(0.75)}
+    knowledge.rules = {moves: Evidence(9, 0), swaps: Evidence(3, 1)}
+    usable = dict(knowledge.usable(AgentConfig(), np.random.default_rng(0), False))
+    assert list(usable) == [moves]
+
+
+def test_after_a_step_that_changed_nothing_rules_are_dropped_by_their_doubt():
+    knowledge = Knowledge()
+    sure = rule("right", {(-1, 0): "x", (0, 0): " "}, "x")
+    unsure = rule("right", {(0, 0): "x", (1, 0): " "}, " ")
+    knowledge.rules = {sure: Evidence(20, 0), unsure: Evidence(1, 0)}
+    rng = np.random.default_rng(7)
+    kept = {sure: 0, unsure: 0}
+    trials = 2000
+    for _ in range(trials):
+        for r, _ in knowledge.usable(AgentConfig(), rng, nothing_happened=True):
+            kept[r] += 1
+    assert kept[sure] / trials == pytest.approx(Evidence(20, 0).expectation, abs=0.03)
+    assert kept[unsure] / trials == pytest.approx(0.75, abs=0.03)
+    for _ in range(50):
+        assert len(knowledge.usable(AgentConfig(), rng, nothing_happened=False)) == 2
+
+
+# --- prediction on hand-drawn maps ---------------------------------------------------------
+
+GLYPHS = " xofzk"
+
+
+def belief_of(text: str) -> Belief:
+    """A belief holding the drawn map, as the observer would have written it."""
+    rows = art(text)
+    codebook = Codebook()
+    for glyph in GLYPHS:
+        codebook.code(glyph)
+    belief = Belief((len(rows), len(rows[0])), codebook)
+    for r, row in enumerate(rows):
+        for c, glyph in enumerate(row):
+            belief.grid[PAD + r, PAD + c] = codebook.code(glyph)
+    return belief
+
+
+def predictor_for(belief: Belief, rules: list[Rule],
+                  focus: str = "x") -> tuple[Predictor, Prediction]:
+    codes = belief.codebook.codes
+    focus_codes = [codes[g] for g in focus]
+    predictor = Predictor([(r, 0.9) for r in rules], codes, belief.padded_width, focus_codes,
+                          where=belief.flat, self_code=codes["x"])
+    inner = belief.inner
+    anchors = tuple(belief.flat((int(r), int(c)))
+                    for r, c in np.argwhere(np.isin(inner, focus_codes)))
+    start = Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
+    return predictor, start
+
+
+def rows_of(belief: Belief, state: Prediction) -> list[str]:
+    grid = np.frombuffer(state.cells, dtype=np.uint8).reshape(belief.grid.shape)
+    glyphs = belief.codebook.glyphs
+    return ["".join(glyphs[c] for c in row) for row in grid[PAD:-PAD, PAD:-PAD]]
+
+
+def turned(*rules: Rule) -> list[Rule]:
+    return [variant for r in rules for variant in all_turns(r)]
+
+
+WALKING = turned(STEP_RIGHT, LEAVE_RIGHT)
+WALLS = turned(rule("right", {(0, 0): "x", (1, 0): "o"}, "x"),
+               rule("right", {(-1, 0): "x", (0, 0): "o"}, "o"))
+EATING = turned(rule("right", {(-1, 0): "x", (0, 0): "f"}, "x", reward=1),
+                rule("right", {(0, 0): "x", (1, 0): "f"}, " ", reward=1))
+
+
+def fences(reward: int) -> list[Rule]:
+    return turned(rule("right", {(-1, 0): "x", (0, 0): "z"}, "x", reward=reward),
+                  rule("right", {(0, 0): "x", (1, 0): "z"}, " ", reward=reward))
+
+
+def test_predicted_map_for_moving_right():
+    belief = belief_of("""
+        oooooo
+        ox   o
+        oooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS)
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(belief, state) == art("""
+        oooooo
+        o x  o
+        oooooo
+        """)
+    assert state.certainty == 1.0
+    assert state.reward == 0 and not state.desired and not state.avoided
+    assert state.anchors == (belief.flat((1, 2)),)  # the agent is followed to its new cell
+    again = predictor.predict(state.cells, state.anchors, (), "right")
+    assert rows_of(belief, again)[1] == "o  x o"
+    # into the wall: nothing changes, so there is no prediction to plan with
+    assert predictor.predict(start.cells, start.anchors, (), "left") is None
+    assert predictor.predict(start.cells, start.anchors, (), "up") is None
+
+
+def test_prediction_is_unsure_when_the_cell_ahead_holds_an_unseen_glyph():
+    belief = belief_of("""
+        oooooo
+        oxk  o
+        oooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING)
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert state is not None
+    assert 0.0 < state.certainty < 1.0
+    assert state.certainty == pytest.approx(0.5)  # one of each rule's two preconditions holds
+    assert not state.desired and not state.avoided
+    # a certain step elsewhere is still certain
+    sure = predictor.predict(start.cells, start.anchors, (), "up")
+    assert sure is None  # a wall above: no change, predicted with certainty
+
+
+def test_prediction_of_a_reward_and_of_a_loss():
+    belief = belief_of("""
+        oooooo
+        oxf zo
+        oooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+    eat = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(belief, eat)[1] == "o x zo"
+    assert eat.certainty == 1.0 and eat.reward == 1
+    assert eat.desired and not eat.avoided
+    step = predictor.predict(eat.cells, eat.anchors, (), "right")
+    assert rows_of(belief, step)[1] == "o  xzo" and step.reward == 0 and not step.desired
+    burn = predictor.predict(step.cells, step.anchors, (), "right")
+    assert rows_of(belief, burn)[1] == "o   xo"
+    assert burn.certainty == 1.0 and burn.reward == -1
+    assert burn.avoided and not burn.desired
+
+
+def test_an_unsure_reward_is_neither_desired_nor_avoided():
+    belief = belief_of("""
+        oooooo
+        oxf  o
+        oooooo
+        """)
+    # food rules that also want a key beyond the food: two of their three preconditions hold
+    picky = [rule("right", {(-1, 0): "x", (0, 0): "f", (1, 0): "k"}, "x", reward=reward)
+             for reward in (1, -1)]
+    for r in picky:
+        predictor, start = predictor_for(belief, WALKING + WALLS + [r])
+        state = predictor.predict(start.cells, start.anchors, (), "right")
+        assert state.certainty == pytest.approx(2 / 3)
+        assert state.reward == r.reward
+        assert not state.desired and not state.avoided
+
+
+# --- planning on hand-drawn maps -----------------------------------------------------------
+
+
+def plan_for(text: str, rules: list[Rule]):
+    belief = belief_of(text)
+    predictor, start = predictor_for(belief, rules)
+    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                   max_states=20000)
+    return belief, predictor, start, found
+
+
+def replay(predictor: Predictor, start: Prediction, actions) -> list[Prediction]:
+    states, state = [], start
+    for action in actions:
+        state = predictor.predict(state.cells, state.anchors, state.inventory, action)
+        assert state is not None
+        states.append(state)
+    return states
+
+
+def test_planner_finds_the_shortest_plan_to_food():
+    belief, predictor, start, found = plan_for("""
+        oooooo
+        ox   o
+        o    o
+        o   fo
+        oooooo
+        """, WALKING + WALLS + EATING)
+    assert found.achieve is not None
+    actions = found.achieve.actions
+    assert len(actions) == 5  # three right, two down: the Manhattan distance
+    assert sorted(actions) == ["down", "down", "right", "right", "right"]
+    states = replay(predictor, start, actions)
+    assert all(s.certainty == 1.0 for s in states)
+    assert [s.reward for s in states] == [0, 0, 0, 0, 1]
+    final = rows_of(belief, states[-1])
+    assert final[3][4] == "x" and "f" not in "".join(final)
+
+
+def test_planner_goes_round_a_fence_that_costs_a_point():
+    text = """
+        ooooooo
+        ox z fo
+        o  z  o
+        o     o
+        ooooooo
+        """
+    belief, predictor, start, found = plan_for(text, WALKING + WALLS + EATING + fences(-1))
+    assert found.achieve is not None
+    actions = found.achieve.actions
+    assert len(actions) == 8  # down 2, right 4, up 2 instead of right 4 through the fence
+    states = replay(predictor, start, actions)
+    assert all(s.reward >= 0 for s in states) and states[-1].reward == 1
+    for state in states:
+        rows = rows_of(belief, state)
+        assert rows[1][3] == "z" and rows[2][3] == "z"  # the fence is never stepped on
+    # a harmless fence is walked through: the detour is for the cost, not for the glyph
+    _, _, _, through = plan_for(text, WALKING + WALLS + EATING + fences(0))
+    assert len(through.achieve.actions) == 4
+
+
+def test_planner_refuses_a_plan_through_the_only_way_if_it_costs():
+    text = """
+        ooooooo
+        ox z fo
+        ooooooo
+        """
+    belief, predictor, start, found = plan_for(text, WALKING + WALLS + EATING + fences(-1))
+    assert found.achieve is None
+    for plan in (found.curious, found.explore):
+        if plan is not None:
+            for state in replay(predictor, start, plan.actions):
+                assert state.reward >= 0 and rows_of(belief, state)[1][3] == "z"
+    _, _, _, through = plan_for(text, WALKING + WALLS + EATING + fences(0))
+    assert through.achieve is not None and through.achieve.actions == ("right",) * 4
+
+
+def test_planner_stops_at_uncertainty():
+    """Only certain states are expanded: with an unknown glyph in the corridor, the plan that
+    ends in front of it is the curious one, and nothing behind it is planned."""
+    belief, predictor, start, found = plan_for("""
+        ooooooo
+        ox  kfo
+        ooooooo
+        """, WALKING + WALLS + EATING)
+    assert found.achieve is None
+    assert found.curious is not None
+    assert found.curious.actions == ("right", "right", "right")
+    assert found.curious.score == pytest.approx(0.5)
+
+
+def test_a_half_matching_rule_elsewhere_leaves_a_certain_move_certain():
+    """A rule about food that can never match in full (food against a wall) must not make
+    every prediction unsure: up to ea644fb it did (certainty 0.5 for every move, the wall
+    predicted to turn into food; fixed in 8b663eb), and the agent stayed CURIOUS (the room level of test_agent_learning,
+    seed 9: 256 of 300 steps, score 3)."""
+    belief = belief_of("""
+        oooooo
+        o x fo
+        oooooo
+        """)
+    # an external hypothesis: food spreads to the free cell right of it, for a point; here the
+    # cell right of the food is a wall, so it matches one precondition of two, and never more
+    spreads = rule("left", {(-1, 0): "f", (0, 0): " "}, "f", reward=1)
+    predictor, start = predictor_for(belief, WALKING + WALLS + [spreads], focus="xf")
+    state = predictor.predict(start.cells, start.anchors, (), "left")
+    assert state.certainty == 1.0  # the highest score in the state is 1.0: the agent's move
+    assert rows_of(belief, state)[1] == "ox  fo"  # (applied in part, it turns the wall to food)
