@@ -127,7 +127,7 @@ def run_command(
     saved = knowledge_file.load(load, loaded_level.name) if load else None
     target = None if no_save else (save or load or knowledge_file.default_path(loaded_level.name))
     if target is not None and target != load:
-        knowledge_file.check_writable(target)
+        knowledge_file.check_writable(target, loaded_level.name)
     env, agent = prepare(loaded_level, config, seed, slippery, saved)
     console = Console(stderr=json_output)
     draw = None if (headless or json_output) else _drawer(console, env, agent, delay)

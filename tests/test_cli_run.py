@@ -233,9 +233,6 @@ def test_a_missing_file_to_load(nace):
                           "nowhere.json")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "knowledge_file.load accepts rule offsets beyond the agent's reach; the run then dies "
-    "with a numpy ValueError traceback (exit 1) instead of exit 2 and one line"))
 def test_a_rule_out_of_reach_in_a_loaded_file_is_an_error_not_a_crash(nace, saved_file):
     data = json.loads(saved_file.read_text())
     data["rules"][0]["conditions"] = [[100, 0, "x"], [0, 0, " "]]

@@ -301,11 +301,6 @@ def test_other_malformed_fields(tmp_path, learned, change, words):
     assert_refused(write(tmp_path / "k.json", data), *words)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "load accepts rule offsets beyond the agent's reach (it makes them within 2 cells; the map "
-    "is padded by 4): such a rule crashes the next run with a numpy broadcasting ValueError "
-    "in Hypothesizer._matches (a traceback from `nace run --load`), or silently reads cells "
-    "of a neighbouring row"))
 @pytest.mark.parametrize("conditions", [[[100, 0, "x"], [0, 0, " "]],
                                         [[0, -9, "x"], [0, 0, " "]]])
 def test_a_rule_with_an_offset_out_of_reach_is_refused(tmp_path, learned, conditions):

@@ -12,8 +12,9 @@ from pathlib import Path
 from typing import Any, Optional
 
 from nace_cli.agent.config import AgentConfig
-from nace_cli.agent.hypothesizer import Focus, Knowledge
+from nace_cli.agent.hypothesizer import REACH, Focus, Knowledge
 from nace_cli.agent.rules import Evidence, Rule
+from nace_cli.agent.state import UNKNOWN_GLYPH
 from nace_cli.errors import KnowledgeError
 
 FORMAT = "nace-knowledge"
@@ -95,16 +96,19 @@ def save(saved: SavedKnowledge, path: Path) -> None:
         raise KnowledgeError(f"cannot write: {error.strerror}", path) from None
 
 
-def check_writable(path: Path) -> None:
-    """Refuse, before a run starts, to overwrite a file that is not knowledge of ours."""
+def check_writable(path: Path, level: str) -> None:
+    """Refuse, before a run starts, to overwrite a file that is not knowledge of this level."""
     if path.is_dir():
         raise KnowledgeError("is a directory; give a file to save knowledge to", path)
     if path.exists():
         try:
-            load(path)
+            existing = load(path)
         except KnowledgeError as error:
             raise KnowledgeError(f"exists and is not a knowledge file ({error.message}); "
                                  "refusing to overwrite it", path) from None
+        if existing.level != level:
+            raise KnowledgeError(f"holds knowledge of level '{existing.level}'; refusing to "
+                                 f"overwrite it with knowledge of '{level}'", path)
 
 
 def load(path: Path, level: Optional[str] = None) -> SavedKnowledge:
@@ -174,15 +178,22 @@ def from_json(data: Any, path: Path, level: Optional[str] = None) -> SavedKnowle
 
 
 def _glyph(value: Any) -> str:
-    if not isinstance(value, str) or len(value) != 1:
-        raise ValueError(f"a glyph must be one character, got {value!r}")
+    if not isinstance(value, str) or len(value) != 1 or value == UNKNOWN_GLYPH:
+        raise ValueError(f"a glyph must be one character other than '{UNKNOWN_GLYPH}', "
+                         f"got {value!r}")
+    return value
+
+
+def _int(value: Any) -> int:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise ValueError(f"expected a whole number, got {value!r}")
     return value
 
 
 def _ints(value: Any) -> tuple[int, ...]:
-    if not isinstance(value, list) or not all(isinstance(v, int) for v in value):
+    if not isinstance(value, list):
         raise ValueError(f"expected a list of whole numbers, got {value!r}")
-    return tuple(value)
+    return tuple(_int(v) for v in value)
 
 
 def _rule_from_json(entry: dict) -> tuple[Rule, Evidence]:
@@ -191,8 +202,10 @@ def _rule_from_json(entry: dict) -> tuple[Rule, Evidence]:
     conditions = []
     for condition in entry["conditions"]:
         dx, dy, value = condition
-        if not isinstance(dx, int) or not isinstance(dy, int):
-            raise ValueError("offsets must be whole numbers")
+        dx, dy = _int(dx), _int(dy)
+        if (dx and dy) or max(abs(dx), abs(dy)) > REACH:
+            raise ValueError(f"offset [{dx}, {dy}] lies outside the cross of radius {REACH} "
+                             "that rules are made on")
         conditions.append((dy, dx, _glyph(value)))
     if not conditions:
         raise ValueError("a rule needs preconditions")
@@ -203,11 +216,9 @@ def _rule_from_json(entry: dict) -> tuple[Rule, Evidence]:
     action = entry["action"]
     if not isinstance(action, str):
         raise ValueError("action must be a string")
-    reward = entry["reward"]
-    positive, negative = entry["positive"], entry["negative"]
-    if not all(isinstance(v, int) and not isinstance(v, bool) for v in (reward, positive, negative)) \
-            or positive < 0 or negative < 0:
-        raise ValueError("reward and evidence must be whole numbers")
+    reward, positive, negative = (_int(entry[key]) for key in ("reward", "positive", "negative"))
+    if positive < 0 or negative < 0 or positive + negative == 0:
+        raise ValueError("evidence must be whole numbers, not both zero")
     rule = Rule(action, _ints(entry["inventory"]), tuple(sorted(conditions)),
                 _glyph(entry["result"]), reward, _ints(entry["inventory_after"]), where)
     return rule, Evidence(positive, negative)
