@@ -54,13 +54,14 @@ class NaceAgent:
         self.last_decision: Optional[Decision] = None
         self._applied: Optional[dict[tuple[int, int], Rule]] = None
         self._unsure: list[tuple[int, int]] = []
+        self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
         """The first observation of an episode: the map starts empty, the rules stay."""
         self.belief.forget()
-        self._expected_grid, self._applied, self._unsure = None, None, []
+        self._expected_grid, self._applied, self._unsure, self._foreseen = None, None, [], []
         self.last_step = observe(self.belief, observation, None, None,
                                  self.config.state_tracking)
         self._track_focus(self.last_step)
@@ -69,7 +70,7 @@ class NaceAgent:
         """Take in the observation that followed the last decision, and learn from it."""
         action = self.last_decision.action if self.last_decision else None
         step = observe(self.belief, observation, action, self._expected_grid,
-                       self.config.state_tracking, self._unsure)
+                       self.config.state_tracking, self._unsure, self._foreseen)
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
         self.last_step = step
@@ -91,7 +92,8 @@ class NaceAgent:
             if first in codes and second in codes:
                 objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
         return Predictor(rules, codes, self.belief.padded_width, focus_codes, objective,
-                         where=self.belief.flat, self_code=codes.get(self.focus.value or ""))
+                         where=self.belief.flat, self_code=codes.get(self.focus.value or ""),
+                         world_curiosity=self.config.world_curiosity)
 
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""
@@ -120,6 +122,8 @@ class NaceAgent:
         found = search(predictor, start, self.spec.actions, age, config.horizon,
                        config.queue_bound, config.max_states)
         behaviour, plan = self._choose(found, predictor)
+        if behaviour in ("CURIOUS", "EXPLORE"):
+            behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
         if plan is None:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
             actions: tuple[str, ...] = (action,)
@@ -143,6 +147,31 @@ class NaceAgent:
         glyphs = self.codebook.glyphs
         return ["".join(glyphs[c] for c in row) for row in grid[PAD:-PAD, PAD:-PAD]]
 
+    def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
+                     start: Prediction) -> tuple[str, Optional[Plan]]:
+        """Go on with the last curious or exploring plan while the world does what it
+        predicted and the rules still foresee it: in a world that moves by itself (a cat), the
+        shortest way to an uncertain moment changes every step, and replanning each step
+        would only dither between them."""
+        last = self.last_decision
+        if last is None or last.behaviour not in ("CURIOUS", "EXPLORE") or len(last.plan) < 2:
+            return behaviour, plan
+        step = self.last_step
+        if step is None or step.mismatched.any() or last.expected is None or \
+                last.expected.inventory != self.belief.inventory:
+            return behaviour, plan
+        rest = last.plan[1:]
+        state = start
+        for number, action in enumerate(rest, start=1):
+            state = predictor.predict(state.cells, state.anchors, state.inventory, action)
+            if state is None or state.avoided:
+                return behaviour, plan
+            if number < len(rest) and state.certainty < 1.0:
+                return behaviour, plan
+        if last.behaviour == "CURIOUS" and state.certainty >= self.config.curiosity_ceiling:
+            return behaviour, plan
+        return last.behaviour, Plan(rest, state, state.certainty)
+
     def _choose(self, found: SearchResult, predictor: Predictor) -> tuple[str, Optional[Plan]]:
         if found.achieve is not None:
             return "ACHIEVE", found.achieve
@@ -160,7 +189,7 @@ class NaceAgent:
     def _remember_expectation(self, expected: Optional[Prediction]) -> None:
         if expected is None:
             self._expected_grid = self.belief.grid.copy()
-            self._applied, self._unsure = None, []
+            self._applied, self._unsure, self._foreseen = None, [], []
             return
         grid = np.frombuffer(expected.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
         self._expected_grid = grid
@@ -168,3 +197,4 @@ class NaceAgent:
         applied = expected.applied or {}
         self._applied = {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()}
         self._unsure = [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0]
+        self._foreseen = [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0]

@@ -26,6 +26,8 @@ class AgentConfig:
     """A state predicted at least this certainly is not worth being curious about."""
     babble_share: float = 0.5
     """While some action has no rule, this share of curious steps babbles instead."""
+    world_curiosity: bool = False
+    """Also plan toward uncertain changes the agent does not cause (the paper's agent does)."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

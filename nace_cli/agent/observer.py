@@ -50,11 +50,14 @@ class StepChanges:
 
 def observe(belief: Belief, observation: Observation, action: Optional[str],
             expected: Optional[np.ndarray], state_tracking: bool = True,
-            unsure: Iterable[tuple[int, int]] = ()) -> StepChanges:
+            unsure: Iterable[tuple[int, int]] = (),
+            foreseen: Iterable[tuple[int, int]] = ()) -> StepChanges:
     """Update ``belief`` from ``observation``; ``expected`` is the padded map the agent predicted
     for this step (None when it predicted nothing), ``unsure`` the cells it predicted with rules
     that matched only in part: those count as mispredicted even where the guess came true, since
-    the agent did not know."""
+    the agent did not know. ``foreseen`` are the cells the agent predicted with certainty: where
+    it cannot see them now, it takes the prediction for the truth (a cat that walked out of view
+    goes on walking in the agent's map, instead of standing where it was last seen)."""
     before = belief.grid.copy()
     seen_before = belief.seen_now.copy()
     values_before = belief.values
@@ -68,6 +71,10 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
         codes = [codebook.code(glyph) for glyph in row]
         belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)] = codes
         seen[top + r, left:left + len(codes)] = True
+    if expected is not None and state_tracking:
+        for r, c in foreseen:
+            if 0 <= r < belief.height and 0 <= c < belief.width and not seen[r, c]:
+                belief.grid[PAD + r, PAD + c] = expected[PAD + r, PAD + c]
     belief.time += 1
     belief.last_seen[seen] = belief.time
     belief.seen_now = seen

@@ -6,8 +6,9 @@ of its preconditions on a focus value is met. There it is scored by the share of
 preconditions that hold (the match value M(r, c) of the paper).
 For each focus cell, the rules that reach the highest score found around it are applied, each
 at the cell where it matched, the best rule per cell (more preconditions, then truth expectation
-break ties). The prediction's certainty is the lowest score of an applied rule, so that the
-agent is unsure of a state exactly when some rule it relied on matched only in part.
+break ties). The prediction's certainty is the lowest score of an applied rule about the agent
+(of any applied rule, with ``world_curiosity``), so that the agent is unsure of a state exactly
+when some rule it relied on matched only in part.
 
 The contribution of one focus cell depends only on the few cells its rules read; it is cached
 under those cells, so the planner, which asks for thousands of predictions a step, mostly looks
@@ -49,7 +50,9 @@ class CompiledRule:
 class AnchorGroup:
     """The rules of one action and inventory that can be anchored on one glyph."""
 
-    def __init__(self, padded_width: int) -> None:
+    def __init__(self, padded_width: int, counts: bool = True) -> None:
+        self.counts = counts
+        """Whether how well these rules match counts toward the prediction's certainty."""
         self.entries: list[tuple[int, CompiledRule]] = []
         self.width = padded_width
         self.row_span = [0, 0]
@@ -119,7 +122,8 @@ class Predictor:
     def __init__(self, rules: list[tuple[Rule, float]], codes: dict[str, int],
                  padded_width: int, focus_codes: Iterable[int],
                  objective: Optional[tuple[int, int, int]] = None,
-                 where: Optional[Callable] = None, self_code: Optional[int] = None) -> None:
+                 where: Optional[Callable] = None, self_code: Optional[int] = None,
+                 world_curiosity: bool = False) -> None:
         self.width = padded_width
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
@@ -143,7 +147,10 @@ class Predictor:
                 if code == self_code if about_self else code in self.focus_codes:
                     group = by_code.get(code)
                     if group is None:
-                        group = by_code[code] = AnchorGroup(padded_width)
+                        # unless asked to, the agent is not curious about what it cannot
+                        # bring about: a cat's uncertain turn is watched, not planned for
+                        group = by_code[code] = AnchorGroup(
+                            padded_width, counts=world_curiosity or code == self_code)
                     group.add(delta, compiled)
         for by_code in self.groups.values():
             for group in by_code.values():
@@ -190,7 +197,7 @@ class Predictor:
                 cell = q + relative
                 held = best.get(cell)
                 if held is None or rank > held[0]:
-                    best[cell] = (rank, compiled)
+                    best[cell] = (rank, compiled, group.counts)
             if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
                 claim = anchor_claim
         if not best:
@@ -198,8 +205,8 @@ class Predictor:
         new = bytearray(cells)
         changed = []
         certainty = 1.0
-        for cell, (rank, compiled) in best.items():
-            if rank[0] < certainty:
+        for cell, (rank, compiled, counts) in best.items():
+            if counts and rank[0] < certainty:
                 certainty = rank[0]
             if new[cell] != compiled.result:
                 new[cell] = compiled.result
@@ -219,7 +226,7 @@ class Predictor:
         moved.extend(c for c in changed if new[c] in focus and c not in anchors)
         objective = bool(changed) and self.objective is not None and \
             self._objective_met(new, changed)
-        applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled) in best.items()}
+        applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled, _) in best.items()}
                    if explain else None)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, applied)
