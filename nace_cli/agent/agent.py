@@ -122,7 +122,7 @@ class NaceAgent:
         found = search(predictor, start, self.spec.actions, age, config.horizon,
                        config.queue_bound, config.max_states)
         behaviour, plan = self._choose(found, predictor)
-        if behaviour in ("CURIOUS", "EXPLORE"):
+        if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
         if plan is None:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
@@ -149,12 +149,12 @@ class NaceAgent:
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
                      start: Prediction) -> tuple[str, Optional[Plan]]:
-        """Go on with the last curious or exploring plan while the world does what it
+        """Go on with the last curious plan while the world does what it
         predicted and the rules still foresee it: in a world that moves by itself (a cat), the
         shortest way to an uncertain moment changes every step, and replanning each step
         would only dither between them."""
         last = self.last_decision
-        if last is None or last.behaviour not in ("CURIOUS", "EXPLORE") or len(last.plan) < 2:
+        if last is None or last.behaviour != "CURIOUS" or len(last.plan) < 2:
             return behaviour, plan
         step = self.last_step
         if step is None or step.mismatched.any() or last.expected is None or \
@@ -168,7 +168,7 @@ class NaceAgent:
                 return behaviour, plan
             if number < len(rest) and state.certainty < 1.0:
                 return behaviour, plan
-        if last.behaviour == "CURIOUS" and state.certainty >= self.config.curiosity_ceiling:
+        if state.certainty >= self.config.curiosity_ceiling:
             return behaviour, plan
         return last.behaviour, Plan(rest, state, state.certainty)
 
