@@ -197,12 +197,14 @@ class Hypothesizer:
         clusters: list[list[tuple[int, int]]] = []
         placed: set[tuple[int, int]] = set()
         direction = DIRECTION.get(step.action)
+        surprised = step.changed | step.mismatched
+        own: list[tuple[int, int]] = []
         if direction and agent_glyph is not None:
             # what the agent did happens along its line of movement: where it stood, where it
-            # went, and what it pushed; changes beside that line are someone else's doing
+            # went, and what it pushed; what changes beside that line is someone else's doing
             (r, c), (dr, dc) = step.agent_before, direction
             line = [(r + k * dr, c + k * dc) for k in range(MAX_CLUSTER)]
-            own = [cell for cell in line if cell in changed]
+            own = [cell for cell in line if _inside(cell, step) and surprised[cell]]
             if own:
                 clusters.append(own)
                 placed.update(own)
@@ -224,8 +226,12 @@ class Hypothesizer:
                         frontier.append(near)
             clusters.append(cluster)
         for cell in (tuple(p) for p in np.argwhere(step.mismatched & ~step.changed).tolist()):
+            if cell in placed:
+                continue
             joined = False
             for cluster in clusters:
+                if cluster is own:
+                    continue
                 if len(cluster) < MAX_CLUSTER and any(_adjacent(cell, other) for other in cluster):
                     cluster.append(cell)
                     joined = True
