@@ -125,6 +125,7 @@ class Predictor:
                  where: Optional[Callable] = None, self_code: Optional[int] = None,
                  world_curiosity: bool = False) -> None:
         self.width = padded_width
+        self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
@@ -167,7 +168,8 @@ class Predictor:
         return CompiledRule(rule, order, conditions, codes[rule.result], expectation, at)
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
-        return (action, inventory) in self.groups
+        """Whether some rule says what this action does to the agent or next to it."""
+        return self.self_code in self.groups.get((action, inventory), {})
 
     def predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
                 action: str, explain: bool = False) -> Optional[Prediction]:
