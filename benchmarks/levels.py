@@ -20,6 +20,8 @@ from nace_cli.world import GridWorld, resolve_level
 ORIGINAL = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
             "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 CHECKPOINTS = (50, 100, 200, 300, 600)
+OBJECTIVE_EVENTS = {"cup-on-table": ("cup on table",), "pong": ("catch",)}
+"""Events worth counting where the score alone does not tell the story."""
 
 
 def one_run(job: tuple[str, int, int]) -> dict:
@@ -34,7 +36,8 @@ def one_run(job: tuple[str, int, int]) -> dict:
         "checkpoints": {k: result.score_at[k] for k in CHECKPOINTS if k in result.score_at},
         "first_reward": result.first_reward_step, "rules": len(agent.knowledge.rules),
         "seconds": result.seconds, "slowest": result.slowest_step,
-        "events": dict(result.events), "behaviours": dict(result.behaviours),
+        "events": dict(result.events), "first_events": dict(result.first_event_step),
+        "behaviours": dict(result.behaviours),
         "halves": (first_half, result.score - first_half),
     }
 
@@ -67,6 +70,11 @@ def main(argv: list[str]) -> None:
         print(f"{level:16} {statistics.mean(scores):10.1f} {' '.join(map(str, scores)):>22} {at}"
               f" {first} {statistics.mean(r['rules'] for r in rows):6.0f} {seconds:7.2f}"
               f" {args.steps / seconds:8.0f} {max(r['slowest'] for r in rows):10.3f}")
+        for event in OBJECTIVE_EVENTS.get(level, ()):
+            counts = [r["events"].get(event, 0) for r in rows]
+            firsts = [r["first_events"][event] for r in rows if event in r["first_events"]]
+            print(f"    '{event}': {statistics.mean(counts):.1f} per run ({' '.join(map(str, counts))})"
+                  + (f", first at step {statistics.mean(firsts):.0f} on average" if firsts else ""))
         if args.verbose:
             for r in rows:
                 print(f"    seed {r['seed']}: score {r['score']} halves {r['halves']} "

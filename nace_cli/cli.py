@@ -96,8 +96,13 @@ def run_command(
     horizon: int = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched."),
     queue_bound: int = typer.Option(AgentConfig.queue_bound, min=1,
                                     help="Most states waiting in the planner's queue."),
+    max_states: int = typer.Option(AgentConfig.max_states, min=1,
+                                   help="Most predicted states one search visits."),
     threshold: float = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
                                     help="Truth expectation a rule needs to be used."),
+    world_curiosity: bool = typer.Option(
+        False, "--world-curiosity/--no-world-curiosity",
+        help="Also plan toward uncertain changes the agent does not cause."),
     slippery: Optional[float] = typer.Option(
         None, min=0.0, max=1.0, help="Probability that an action is replaced by a random one."),
     rotations: Optional[bool] = typer.Option(
@@ -119,7 +124,8 @@ def run_command(
 
     What it learned is saved at the end (and on Ctrl-C) as a knowledge file.
     """
-    config = AgentConfig(horizon=horizon, queue_bound=queue_bound, threshold=threshold,
+    config = AgentConfig(horizon=horizon, queue_bound=queue_bound, max_states=max_states,
+                         threshold=threshold, world_curiosity=world_curiosity,
                          rotations=rotations, action_independence=action_independence,
                          spatial_equivariance=spatial_equivariance,
                          attentional_bias=attentional_bias, state_tracking=state_tracking)

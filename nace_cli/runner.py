@@ -38,6 +38,7 @@ class RunResult:
     first_reward_step: Optional[int] = None
     behaviours: Counter = field(default_factory=lambda: Counter({b: 0 for b in BEHAVIOURS}))
     events: Counter = field(default_factory=Counter)
+    first_event_step: dict[str, int] = field(default_factory=dict)
     seconds: float = 0.0
     slowest_step: float = 0.0
     score_at: dict[int, int] = field(default_factory=dict)
@@ -66,6 +67,8 @@ def run(env: Environment, agent: NaceAgent, steps: int, seed: int,
             result.steps = number
             result.behaviours[decision.behaviour] += 1
             result.events.update(observation.events)
+            for event in observation.events:
+                result.first_event_step.setdefault(event, number)
             if observation.reward > 0 and result.first_reward_step is None:
                 result.first_reward_step = number
             episode_score = observation.values[0]
@@ -114,6 +117,7 @@ def summary(result: RunResult, agent: NaceAgent) -> dict:
         "first_reward_step": result.first_reward_step,
         "episodes": result.episodes,
         "events": dict(result.events),
+        "first_event_step": dict(result.first_event_step),
         "slowest_step_seconds": round(result.slowest_step, 4),
         "interrupted": result.interrupted,
     }

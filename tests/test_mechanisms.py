@@ -1,0 +1,202 @@
+"""The mechanisms this agent adds to the paper's (docs/agent.md), each on a hand-drawn case."""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
+from nace_cli.agent.observer import observe
+from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.rules import Rule
+from nace_cli.agent.state import PAD, Belief, Codebook
+from nace_cli.world.env import Observation
+
+MOVES = ("left", "right", "up", "down")
+
+
+def rows(text: str) -> tuple[str, ...]:
+    lines = textwrap.dedent(text).strip("\n").split("\n")
+    width = max(len(line) for line in lines)
+    return tuple(line.ljust(width) for line in lines)
+
+
+def rule(action: str, cells: dict[tuple[int, int], str], result: str, reward: int = 0) -> Rule:
+    """A rule from ``{(dx, dy): glyph}`` preconditions, as the paper writes offsets."""
+    return Rule(action, (), tuple(sorted((dy, dx, g) for (dx, dy), g in cells.items())), result,
+                reward, ())
+
+
+def seen(belief: Belief, text: str, agent: tuple[int, int], action=None, expected=None,
+         unsure=(), foreseen=(), origin=(0, 0)):
+    window = rows(text)
+    observation = Observation(window, origin, agent, (0,), 0, False)
+    return observe(belief, observation, action, expected, True, unsure, foreseen)
+
+
+def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: str,
+                        world_curiosity: bool = False) -> tuple[Predictor, Prediction]:
+    codes = belief.codebook.codes
+    focus_codes = [codes[g] for g in focus if g in codes]
+    predictor = Predictor(rules, codes, belief.padded_width, focus_codes, where=belief.flat,
+                          self_code=codes["x"], world_curiosity=world_curiosity)
+    anchors = tuple(belief.flat((int(r), int(c)))
+                    for r, c in np.argwhere(np.isin(belief.inner, focus_codes)))
+    return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
+
+
+def test_what_the_agent_foresaw_moves_on_in_its_map_where_it_cannot_see():
+    belief = Belief((3, 6), Codebook())
+    seen(belief, """
+        oooooo
+        ox  vo
+        oooooo""", (1, 1))
+    codes = belief.codebook.codes
+    expected = belief.grid.copy()
+    expected[PAD + 1, PAD + 4] = codes[" "]  # the cat leaves its cell ...
+    expected[PAD + 1, PAD + 3] = codes["v"]  # ... for the one to its left
+    # now only the three left columns are in view
+    seen(belief, """
+        ooo
+        o x
+        ooo""", (1, 2), "right", expected, foreseen=[(1, 3), (1, 4)])
+    assert belief.rows()[1] == "o xv o"
+    assert belief.last_seen[1, 3] == 1  # foreseen, not seen: its age goes on
+
+
+def test_cells_not_foreseen_keep_what_was_last_seen():
+    belief = Belief((3, 6), Codebook())
+    seen(belief, """
+        oooooo
+        ox  vo
+        oooooo""", (1, 1))
+    expected = belief.grid.copy()
+    expected[PAD + 1, PAD + 4] = belief.codebook.codes[" "]
+    seen(belief, """
+        ooo
+        o x
+        ooo""", (1, 2), "right", expected, foreseen=[])
+    assert belief.rows()[1] == "o x vo"
+
+
+def test_unsure_cells_count_as_mispredicted_even_when_the_guess_came_true():
+    belief = Belief((3, 5), Codebook())
+    seen(belief, """
+        ooooo
+        ox  o
+        ooooo""", (1, 1))
+    expected = belief.grid.copy()
+    step = seen(belief, """
+        ooooo
+        ox  o
+        ooooo""", (1, 1), "left", expected, unsure=[(1, 1)])
+    assert step.mismatched[1, 1] and step.mismatched.sum() == 1
+
+
+def test_a_certain_cat_does_not_hide_the_agents_uncertainty_and_the_reverse():
+    belief = Belief((5, 7), Codebook())
+    seen(belief, """
+        ooooooo
+        o  v  o
+        o     o
+        oxk   o
+        ooooooo""", (3, 1))
+    belief.codebook.code("^")  # seen before, elsewhere
+    cat_walks = [(rule("left", {(0, 0): "v", (0, 1): " "}, " "), 0.9),
+                 (rule("left", {(0, -1): "v", (0, 0): " "}, "v"), 0.9)]
+    step_right = [(rule("right", {(-1, 0): "x", (0, 0): " "}, "x"), 0.9),
+                  (rule("right", {(0, 0): "x", (1, 0): " "}, " "), 0.9)]
+    cat_walks_right = [(r.for_action("right"), e) for r, e in cat_walks]
+    predictor, start = predictor_and_start(belief, step_right + cat_walks_right, "xv")
+    into_key = predictor.predict(start.cells, start.anchors, (), "right")
+    assert into_key.certainty < 1.0  # the key ahead is new to the agent, whatever the cat does
+    # a certain bump into the wall, and a rule about the cat that matches in part only: the
+    # cat is watched, not planned for, unless asked
+    only_cat = [(rule("left", {(0, 0): "v", (0, 1): " ", (0, -1): " "}, "^"), 0.9),
+                (rule("left", {(-1, 0): "o", (0, 0): "x"}, "x"), 0.9)]
+    predictor, start = predictor_and_start(belief, only_cat, "xv")
+    blind = predictor.predict(start.cells, start.anchors, (), "left")
+    assert blind is None or blind.certainty == 1.0
+    predictor, start = predictor_and_start(belief, only_cat, "xv", world_curiosity=True)
+    curious = predictor.predict(start.cells, start.anchors, (), "left")
+    assert curious is not None and curious.certainty < 1.0
+
+
+def test_a_reward_foreseen_by_a_weaker_rule_is_not_hidden_by_a_stronger_one():
+    belief = Belief((3, 6), Codebook())
+    seen(belief, """
+        oooooo
+        o xc o
+        oooooo""", (1, 2))
+    leaves = (rule("stay", {(0, 0): "c", (1, 0): " "}, " "), 0.98)
+    caught = (rule("stay", {(-1, 0): "x", (0, 0): "c"}, " ", reward=1), 0.8)
+    predictor, start = predictor_and_start(belief, [leaves, caught], "xc")
+    predicted = predictor.predict(start.cells, start.anchors, (), "stay")
+    assert predicted.reward == 1 and predicted.desired
+
+
+def learn_one_step(before: str, after: str, agent_at, agent_after, action: str) -> Knowledge:
+    drawn = rows(before)
+    belief = Belief((len(drawn), len(drawn[0])), Codebook())
+    focus = Focus()
+    first = seen(belief, before, agent_at)
+    focus.update(belief.inner, first.changed, belief.codebook, belief.agent)
+    step = seen(belief, after, agent_after, action, belief.grid.copy())
+    focus.update(belief.inner, step.changed, belief.codebook, belief.agent)
+    knowledge = Knowledge()
+    Hypothesizer(AgentConfig(), MOVES, True, True).learn(knowledge, step, belief.codebook,
+                                                         focus, None)
+    return knowledge
+
+
+def test_a_lone_change_of_an_object_makes_one_hypothesis_per_neighbour():
+    knowledge = learn_one_step("""
+        ooooo
+        o v o
+        o o o
+        ox  o
+        ooooo""", """
+        ooooo
+        o ^ o
+        o o o
+        o x o
+        ooooo""", (3, 1), (3, 2), "right")
+    turned = {r.notation() for r in knowledge.rules if r.result == "^"}
+    wall_below = rule("right", {(0, 0): "v", (0, 1): "o"}, "^").notation()
+    free_left = rule("right", {(0, 0): "v", (-1, 0): " "}, "^").notation()
+    assert wall_below in turned and free_left in turned
+    # and, the cat not being the agent, the same for every other action
+    assert rule("up", {(0, 0): "v", (0, 1): "o"}, "^") in knowledge.rules
+
+
+def test_something_appearing_out_of_empty_floor_makes_no_rule():
+    knowledge = learn_one_step("""
+        oooooo
+        ox   o
+        o    o
+        oooooo""", """
+        oooooo
+        o x  o
+        o   fo
+        oooooo""", (1, 1), (1, 2), "right")
+    assert not [r for r in knowledge.rules if r.result == "f"]
+
+
+def test_the_agents_line_is_its_own_cluster():
+    """A cat moving beside the agent's path must not become part of the agent's rules."""
+    knowledge = learn_one_step("""
+        oooooo
+        ox   o
+        o v  o
+        o    o
+        oooooo""", """
+        oooooo
+        o x  o
+        o    o
+        o v  o
+        oooooo""", (1, 1), (1, 2), "right")
+    for r in knowledge.rules:
+        if r.involves("x"):
+            assert "v" not in {g for _, _, g in r.conditions}, r.notation()
