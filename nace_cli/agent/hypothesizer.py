@@ -17,6 +17,15 @@ MAX_CLUSTER = 3
 REACH = 2
 """Preconditions lie on a cross of this radius around the consequence cell."""
 NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0))
+DIAGONALS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def within_reach(dr: int, dc: int) -> bool:
+    """Where a precondition may lie from its rule's cell: on a cross of radius REACH, or on a
+    diagonal next to it."""
+    if dr == 0 or dc == 0:
+        return abs(dr) <= REACH and abs(dc) <= REACH
+    return abs(dr) == 1 and abs(dc) == 1
 DIRECTION = {"left": (0, -1), "right": (0, 1), "up": (-1, 0), "down": (1, 0)}
 
 
@@ -239,6 +248,7 @@ class Hypothesizer:
                 clusters.append([cell])
         before = step.before
         focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
+        agent_code = codebook.codes.get(agent_glyph) if agent_glyph else None
         if not clusters and direction and step.values_before != step.values_after:
             # only values changed (a delivery, a bump that scored): the agent is the cause
             clusters.append([step.agent_before])
@@ -261,10 +271,16 @@ class Hypothesizer:
                 (r, c), = cluster
                 if int(before[PAD + r, PAD + c]) not in focus_codes:
                     continue
-                for dr, dc in NEIGHBOURS:
+                for dr, dc in NEIGHBOURS + DIAGONALS:
                     near = (r + dr, c + dc)
-                    if _inside(near, step) and step.attended[near] and \
-                            before[PAD + near[0], PAD + near[1]] != UNKNOWN:
+                    if not (_inside(near, step) and step.attended[near]):
+                        continue
+                    value = int(before[PAD + near[0], PAD + near[1]])
+                    # a diagonal neighbour counts only if it is the agent and the step paid
+                    # or cost something: it may have stepped next to the object just then (a
+                    # pong ball caught by moving in front of it)
+                    if value != UNKNOWN and (dr == 0 or dc == 0 or (
+                            value == agent_code and step.values_before != step.values_after)):
                         paired.append([cluster[0], near])
             else:
                 paired.append(cluster)
@@ -282,7 +298,7 @@ class Hypothesizer:
             conditions = []
             for other in cluster:
                 dr, dc = other[0] - cell[0], other[1] - cell[1]
-                if (dr != 0 and dc != 0) or abs(dr) > REACH or abs(dc) > REACH:
+                if not within_reach(dr, dc) or (dr and dc and len(cluster) > 2):
                     continue
                 value = int(before[PAD + other[0], PAD + other[1]])
                 if value == UNKNOWN:
@@ -342,7 +358,7 @@ class Hypothesizer:
         if rule.is_no_change() and not (agent_glyph and rule.involves(agent_glyph)):
             return  # that the world stays as it is needs no rule, unless the agent acted on it
         if agent_glyph is not None and rule.involves(agent_glyph):
-            if not rule.on_axis():
+            if not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
                 return
             knowledge.add(rule)
             if self.rotations and rule.action in AXIS and rule.where is None:

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Optional
 
 from nace_cli.agent.config import AgentConfig
-from nace_cli.agent.hypothesizer import REACH, Focus, Knowledge
+from nace_cli.agent.hypothesizer import REACH, Focus, Knowledge, within_reach
 from nace_cli.agent.rules import Evidence, Rule
 from nace_cli.agent.state import UNKNOWN_GLYPH
 from nace_cli.errors import KnowledgeError
@@ -203,9 +203,9 @@ def _rule_from_json(entry: dict) -> tuple[Rule, Evidence]:
     for condition in entry["conditions"]:
         dx, dy, value = condition
         dx, dy = _int(dx), _int(dy)
-        if (dx and dy) or max(abs(dx), abs(dy)) > REACH:
+        if not within_reach(dy, dx):
             raise ValueError(f"offset [{dx}, {dy}] lies outside the cross of radius {REACH} "
-                             "that rules are made on")
+                             "and the diagonals next to it, where rules are made")
         conditions.append((dy, dx, _glyph(value)))
     if not conditions:
         raise ValueError("a rule needs preconditions")

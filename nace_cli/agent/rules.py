@@ -44,6 +44,13 @@ class Rule:
             return True
         return all((dr if axis == 0 else dc) == 0 for dr, dc, _ in self.conditions)
 
+    def agent_diagonal(self, agent: str) -> bool:
+        """Whether this is a two-cell rule with the agent diagonally next to the rule's cell:
+        something the agent may have caused by stepping next to it, beside its line of
+        movement, where off-axis preconditions are the point and not noise."""
+        return len(self.conditions) == 2 and any(
+            value == agent and dr and dc for dr, dc, value in self.conditions)
+
     def rotated(self) -> "Rule":
         """The same rule a quarter turn clockwise: right becomes down, (dr, dc) becomes (dc, -dr)."""
         action = MOVES[(MOVES.index(self.action) + 1) % 4]
