@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import sys
@@ -92,7 +93,9 @@ def run_command(
         None, help="Where to save the knowledge (default: .nace/LEVEL.json)."),
     load: Optional[Path] = typer.Option(None, help="Start from saved knowledge, and go on."),
     no_save: bool = typer.Option(False, "--no-save", help="Do not save the knowledge."),
-    delay: float = typer.Option(0.0, min=0.0, help="Seconds to wait after drawing a step."),
+    delay: float = typer.Option(0.1, min=0.0,
+                                help="Seconds to wait after drawing a step on a terminal; 0: "
+                                     "as fast as it can draw."),
     horizon: int = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched."),
     queue_bound: int = typer.Option(AgentConfig.queue_bound, min=1,
                                     help="Most states waiting in the planner's queue."),
@@ -136,11 +139,13 @@ def run_command(
         knowledge_file.check_writable(target, loaded_level.name)
     env, agent = prepare(loaded_level, config, seed, slippery, saved)
     console = Console(stderr=json_output)
-    draw = None if (headless or json_output) else _drawer(console, env, agent, delay)
     if headless and not json_output:
         result = _with_progress(console, env, agent, steps, seed)
+    elif json_output:
+        result = run(env, agent, steps, seed)
     else:
-        result = run(env, agent, steps, seed, draw)
+        with _drawer(console, env, agent, delay) as draw:
+            result = run(env, agent, steps, seed, draw)
     figures = summary(result, agent)
     if target is not None:
         earlier = saved.steps if saved else 0
@@ -157,8 +162,10 @@ def run_command(
         raise typer.Exit(130)
 
 
+@contextlib.contextmanager
 def _drawer(console: Console, env, agent, delay: float):
-    """A step callback that draws each step: a live view on a terminal, text frames otherwise."""
+    """A step callback that draws each step: a live view on a terminal, text frames otherwise;
+    the live view ends with the block, however it ends."""
     legend = {glyph: name for glyph, name in env.spec.glyph_names}
     started = time.perf_counter()
 
@@ -178,16 +185,15 @@ def _drawer(console: Console, env, agent, delay: float):
     if not console.is_terminal:
         def draw_plain(report: StepReport) -> None:
             typer.echo(plain_frame(snapshot(report)))
-        return draw_plain
-    live = Live(console=console, auto_refresh=False, transient=False)
-    live.start()
+        yield draw_plain
+        return
 
     def draw_live(report: StepReport) -> None:
         live.update(run_frame(snapshot(report)), refresh=True)
         if delay:
             time.sleep(delay)
-    draw_live.live = live  # type: ignore[attr-defined]
-    return draw_live
+    with Live(console=console, auto_refresh=False, transient=False) as live:
+        yield draw_live
 
 
 def _with_progress(console: Console, env, agent, steps: int, seed: int):
