@@ -47,12 +47,18 @@ def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: 
     return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
 
 
-def test_what_the_agent_foresaw_moves_on_in_its_map_where_it_cannot_see():
+def cat_then_out_of_view() -> Belief:
+    """A belief that has seen a cat at the far end of a corridor."""
     belief = Belief((3, 6), Codebook())
     seen(belief, """
         oooooo
         ox  vo
         oooooo""", (1, 1))
+    return belief
+
+
+def test_what_the_agent_foresaw_moves_on_in_its_map_where_it_cannot_see():
+    belief = cat_then_out_of_view()
     codes = belief.codebook.codes
     expected = belief.grid.copy()
     expected[PAD + 1, PAD + 4] = codes[" "]  # the cat leaves its cell ...
@@ -67,11 +73,7 @@ def test_what_the_agent_foresaw_moves_on_in_its_map_where_it_cannot_see():
 
 
 def test_cells_not_foreseen_keep_what_was_last_seen():
-    belief = Belief((3, 6), Codebook())
-    seen(belief, """
-        oooooo
-        ox  vo
-        oooooo""", (1, 1))
+    belief = cat_then_out_of_view()
     expected = belief.grid.copy()
     expected[PAD + 1, PAD + 4] = belief.codebook.codes[" "]
     seen(belief, """

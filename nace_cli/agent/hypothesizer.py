@@ -4,7 +4,7 @@ evidence for and against it, and chooses the rules the planner may use."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, Optional
+from typing import Optional
 
 import numpy as np
 
@@ -15,9 +15,11 @@ from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
 REACH = 2
-"""Preconditions lie on a cross of this radius around the consequence cell."""
+"""Preconditions lie on a cross of this radius around the consequence cell (or diagonally
+next to it, see ``within_reach``)."""
 NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0))
 DIAGONALS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+DIRECTION = {"left": (0, -1), "right": (0, 1), "up": (-1, 0), "down": (1, 0)}
 
 
 def within_reach(dr: int, dc: int) -> bool:
@@ -26,7 +28,6 @@ def within_reach(dr: int, dc: int) -> bool:
     if dr == 0 or dc == 0:
         return abs(dr) <= REACH and abs(dc) <= REACH
     return abs(dr) == 1 and abs(dc) == 1
-DIRECTION = {"left": (0, -1), "right": (0, 1), "up": (-1, 0), "down": (1, 0)}
 
 
 class Focus:
@@ -63,17 +64,15 @@ class Knowledge:
     """Every rule the agent has made, with its evidence."""
 
     rules: dict[Rule, Evidence] = field(default_factory=dict)
-    changed_last: set[Rule] = field(default_factory=set)
-    """Rules made or given evidence in the last step, for people watching."""
-
-    def expectation(self, rule: Rule) -> float:
-        return self.rules[rule].expectation
-
     forgotten: dict[Rule, Evidence] = field(default_factory=dict)
     """Rules dropped as refuted, with their evidence: not made again as variants, and when
     observed again they come back with the evidence they had."""
+    changed_last: set[Rule] = field(default_factory=set)
+    """Rules made or given evidence in the last step, for people watching."""
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20) -> bool:
+        """Make ``rule`` (one positive observation), unless it exists; ``observed`` is False for
+        derived variants."""
         if rule in self.rules:
             return False
         old = self.forgotten.pop(rule, None)
@@ -111,9 +110,6 @@ class Knowledge:
             if held is None or expectation > held[1]:
                 best[cause] = (rule, expectation)
         return list(best.values())
-
-    def actions_known(self) -> set[tuple[str, tuple[int, ...]]]:
-        return {(rule.action, rule.inventory) for rule in self.rules}
 
 
 class Hypothesizer:
@@ -357,17 +353,18 @@ class Hypothesizer:
                            agent_glyph: Optional[str]) -> None:
         if rule.is_no_change() and not (agent_glyph and rule.involves(agent_glyph)):
             return  # that the world stays as it is needs no rule, unless the agent acted on it
+        cap = self.config.evidence_cap
         if agent_glyph is not None and rule.involves(agent_glyph):
             if not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
                 return
-            knowledge.add(rule)
+            knowledge.add(rule, cap=cap)
             if self.rotations and rule.action in AXIS and rule.where is None:
                 variant = rule
                 for _ in range(3):
                     variant = variant.rotated()
                     knowledge.add(variant, observed=False)
         else:
-            knowledge.add(rule)
+            knowledge.add(rule, cap=cap)
             if self.independence:
                 for action in self.actions:
                     if action != rule.action:
@@ -382,6 +379,3 @@ def _inside(cell: tuple[int, int], step: StepChanges) -> bool:
 def _adjacent(a: tuple[int, int], b: tuple[int, int]) -> bool:
     return abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
 
-
-def describe(rules: Iterable[Rule]) -> list[str]:
-    return [rule.notation() for rule in rules]

@@ -11,7 +11,7 @@ visited in all.
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Optional
 
 from nace_cli.agent.predictor import Prediction, Predictor
@@ -32,7 +32,6 @@ class SearchResult:
     curious: Optional[Plan] = None
     explore: Optional[Plan] = None
     states: int = 0
-    unknown_actions: list[str] = field(default_factory=list)
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],

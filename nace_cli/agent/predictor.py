@@ -129,12 +129,10 @@ class Predictor:
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
-        self.rule_count = 0
         for order, (rule, expectation) in enumerate(rules):
             compiled = self._compile(rule, order, expectation, codes, where)
             if compiled is None:
                 continue
-            self.rule_count += 1
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             # a rule about the agent is attended where the agent is; others where their
             # focus objects are, and only where their own cell holds what they need: the
