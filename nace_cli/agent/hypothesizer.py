@@ -209,8 +209,14 @@ class Hypothesizer:
             # went, and what it pushed; what changes beside that line is someone else's doing
             (r, c), (dr, dc) = step.agent_before, direction
             line = [(r + k * dr, c + k * dc) for k in range(MAX_CLUSTER)]
-            own = [cell for cell in line if _inside(cell, step) and surprised[cell]]
-            if own:
+            ahead = []
+            for cell in line[1:]:
+                if not (_inside(cell, step) and surprised[cell]):
+                    break
+                ahead.append(cell)
+            if ahead or surprised[line[0]]:
+                # where the agent stood is part of what it did, with what changed right ahead
+                own = [line[0]] + ahead
                 clusters.append(own)
                 placed.update(own)
         for start in changed:
@@ -249,8 +255,13 @@ class Hypothesizer:
             # only values changed (a delivery, a bump that scored): the agent is the cause
             clusters.append([step.agent_before])
         if direction:
+            # a change beside the agent's line may be the agent's doing when a focus object
+            # (the agent) stands next to it on the action's axis; the agent's own line needs no
+            # such help, and what stands behind the agent is not part of what it did
             axis = [direction, (-direction[0], -direction[1])]
             for cluster in clusters:
+                if cluster is own:
+                    continue
                 for cell in list(cluster):
                     for dr, dc in axis:
                         near = (cell[0] + dr, cell[1] + dc)
