@@ -142,7 +142,32 @@ class Hypothesizer:
             made.extend(self._corrections(step, codebook, applied, agent_glyph, made))
         for _, rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
+            if step.values_before != step.values_after:
+                for variant in self._same_destination(rule, agent_glyph):
+                    knowledge.add(variant, observed=False)
         knowledge.forget_refuted(self.config.forget_below)
+
+    def _same_destination(self, rule: Rule, agent_glyph: Optional[str]) -> list[Rule]:
+        """For a payoff that came from where the agent stood after its move, next to an object
+        (a pong ball caught), the same rule for every other action that ends the move on that
+        same cell: standing still beside the ball, stepping down or up in front of it."""
+        if agent_glyph is None or len(rule.conditions) != 2 or rule.where is not None:
+            return []
+        at = [(dr, dc) for dr, dc, v in rule.conditions if v == agent_glyph]
+        other = [c for c in rule.conditions if c[2] != agent_glyph]
+        if len(at) != 1 or len(other) != 1 or other[0][:2] != (0, 0):
+            return []
+        moved = DIRECTION.get(rule.action, (0, 0))
+        end = (at[0][0] + moved[0], at[0][1] + moved[1])
+        variants = []
+        for action in self.actions:
+            step = DIRECTION.get(action, (0, 0))
+            start = (end[0] - step[0], end[1] - step[1])
+            if action != rule.action and start != (0, 0) and within_reach(*start):
+                conditions = tuple(sorted([(start[0], start[1], agent_glyph), other[0]]))
+                variants.append(Rule(action, rule.inventory, conditions, rule.result,
+                                     rule.reward, rule.inventory_after))
+        return variants
 
     # --- evidence -------------------------------------------------------------------------
     def _weigh(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook) -> None:
