@@ -72,17 +72,12 @@ class AnchorGroup:
                 self.others.add(relative)
 
     def freeze(self) -> None:
-        """Fix what ``footprint`` reads: a row slice, a column slice, and any other cells."""
+        """Fix the footprint: the cells around an anchor that this group's rules read, as a
+        row slice ``[a:b]``, a column slice ``[c:d:w]`` and any other cells (offsets)."""
         w = self.width
         self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
                       self.row_span[1] * w + 1, w)
         self.others_sorted = tuple(sorted(self.others))
-
-    def footprint(self, cells: bytes, q: int) -> tuple:
-        """The cells around ``q`` that this group's rules read (the predictor inlines this)."""
-        a, b, c, d, w = self.spans
-        return (cells[q + a:q + b], cells[q + c:q + d:w],
-                tuple([cells[q + o] for o in self.others_sorted]))
 
 
 def _split(flat: int, width: int) -> tuple[int, int]:
@@ -184,7 +179,7 @@ class Predictor:
             if group is None:
                 continue
             a, b, c, d, w = group.spans
-            key = (group, cells[q + a:q + b], cells[q + c:q + d:w],
+            key = (group, cells[q + a:q + b], cells[q + c:q + d:w],  # the footprint
                    tuple([cells[q + o] for o in group.others_sorted]) if group.others_sorted
                    else None, q if positional else 0)
             found = cache.get(key)
@@ -211,21 +206,16 @@ class Predictor:
             if new[cell] != compiled.result:
                 new[cell] = compiled.result
                 changed.append(cell)
-        # what happens to the values is a matter of the whole step, not of one cell: a rule
-        # that foresees a reward counts even where another rule wins its cell
-        if claim is None:
-            reward, inventory_after = 0, inventory
-        else:
-            reward, inventory_after = claim[1].reward, claim[1].inventory_after
-            if not changed and inventory_after == inventory and reward == 0 and certainty >= 1.0:
-                return None
         if not changed and claim is None and certainty >= 1.0:
             return None
+        # what happens to the values is a matter of the whole step, not of one cell: a rule
+        # that foresees a reward counts even where another rule wins its cell
+        reward, inventory_after = (0, inventory) if claim is None else \
+            (claim[1].reward, claim[1].inventory_after)
         focus = self.focus_codes
         moved = [a for a in anchors if new[a] in focus]
         moved.extend(c for c in changed if new[c] in focus and c not in anchors)
-        objective = bool(changed) and self.objective is not None and \
-            self._objective_met(new, changed)
+        objective = bool(changed) and self._objective_met(new, changed)
         applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled, _) in best.items()}
                    if explain else None)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
