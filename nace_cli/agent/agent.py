@@ -142,11 +142,7 @@ class NaceAgent:
 
     def rows_of(self, state: Optional[Prediction]) -> list[str]:
         """A predicted state as glyph rows, for people watching."""
-        if state is None:
-            return self.belief.rows()
-        grid = np.frombuffer(state.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
-        glyphs = self.codebook.glyphs
-        return ["".join(glyphs[c] for c in row) for row in grid[PAD:-PAD, PAD:-PAD]]
+        return self.belief.rows(None if state is None else state.cells)
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
                      start: Prediction) -> tuple[str, Optional[Plan]]:

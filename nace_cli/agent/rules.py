@@ -66,7 +66,7 @@ class Rule:
         """What two competing rules share: everything before the arrow."""
         return (self.action, self.inventory, self.conditions, self.where)
 
-    def notation(self, score: Optional[int] = None) -> str:
+    def notation(self) -> str:
         """The paper's notation, with offsets printed as ``c[dx, dy]``."""
         inventory = ",".join(str(v) for v in self.inventory)
         after = ",".join(str(v) for v in self.inventory_after)

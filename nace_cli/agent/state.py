@@ -8,6 +8,8 @@ flat bytes, where the cell ``(r, c)`` sits at ``(r + PAD) * padded_width + c + P
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 UNKNOWN = 0
@@ -68,10 +70,14 @@ class Belief:
     def cells(self) -> bytes:
         return self.grid.tobytes()
 
-    def rows(self) -> list[str]:
-        """The map as glyph rows, unknown cells as '.'."""
+    def rows(self, cells: Optional[bytes] = None) -> list[str]:
+        """The map (or a predicted one, as flat padded ``cells``) as glyph rows, unknown cells
+        as '.'."""
+        grid = self.grid if cells is None else \
+            np.frombuffer(cells, dtype=np.uint8).reshape(self.grid.shape)
         glyphs = self.codebook.glyphs
-        return ["".join(glyphs[code] for code in row) for row in self.inner]
+        return ["".join(glyphs[code] for code in row)
+                for row in grid[PAD:PAD + self.height, PAD:PAD + self.width]]
 
     def forget(self) -> None:
         """A new episode: the map is cleared, the clock and what was learned stay."""
