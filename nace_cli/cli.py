@@ -2,25 +2,24 @@
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import json
 import sys
-import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
 
 import typer
 from rich.console import Console
-from rich.live import Live
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import NaceError
-from nace_cli.run_view import RunSnapshot, plain_frame, run_frame, summary_table
-from nace_cli.runner import StepReport, prepare, run, summary
+from nace_cli import terminal
+from nace_cli.run_view import RunSnapshot, plain_frame, summary_table
+from nace_cli.runner import AgentRun, prepare, summary
 from nace_cli.world.level import resolve_level, shipped_level_names
 
 app = typer.Typer(
@@ -79,132 +78,243 @@ def play_command(
     play_level(loaded, seed=seed, slippery=slippery)
 
 
-@app.command("run")
-@reports_errors
-def run_command(
-    level: str = typer.Argument(..., help=LEVEL_HELP),
-    steps: int = typer.Option(300, min=1, help="Steps to run."),
-    seed: int = typer.Option(0, help="Seed of the world and the agent: same seed, same run."),
-    headless: bool = typer.Option(False, "--headless",
-                                  help="No map view: a progress bar, then a summary."),
-    json_output: bool = typer.Option(False, "--json",
-                                     help="Print exactly one JSON object at the end."),
-    save: Optional[Path] = typer.Option(
-        None, help="Where to save the knowledge (default: .nace/LEVEL.json)."),
-    load: Optional[Path] = typer.Option(None, help="Start from saved knowledge, and go on."),
-    no_save: bool = typer.Option(False, "--no-save", help="Do not save the knowledge."),
-    delay: float = typer.Option(0.1, min=0.0,
-                                help="Seconds to wait after drawing a step on a terminal; 0: "
-                                     "as fast as it can draw."),
-    horizon: int = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched."),
-    queue_bound: int = typer.Option(AgentConfig.queue_bound, min=1,
-                                    help="Most states waiting in the planner's queue."),
-    max_states: int = typer.Option(AgentConfig.max_states, min=1,
-                                   help="Most predicted states one search visits."),
-    threshold: float = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
-                                    help="Truth expectation a rule needs to be used."),
-    world_curiosity: bool = typer.Option(
-        False, "--world-curiosity/--no-world-curiosity",
-        help="Also plan toward uncertain changes the agent does not cause."),
-    slippery: Optional[float] = typer.Option(
-        None, min=0.0, max=1.0, help="Probability that an action is replaced by a random one."),
-    rotations: Optional[bool] = typer.Option(
-        None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's)."),
-    action_independence: Optional[bool] = typer.Option(
-        None, "--action-independence/--no-action-independence",
-        help="Copies of external-change rules for every action (default: the level's)."),
-    spatial_equivariance: bool = typer.Option(
-        True, "--spatial-equivariance/--no-spatial-equivariance",
-        help="Rules apply anywhere; off: each rule only where it was learned."),
-    attentional_bias: bool = typer.Option(
-        True, "--attentional-bias/--no-attentional-bias",
-        help="Learn from changed or mispredicted cells only; off: from every seen cell."),
-    state_tracking: bool = typer.Option(
-        True, "--state-tracking/--no-state-tracking",
-        help="Remember cells outside the view; off: only the current window is known."),
-) -> None:
-    """Let the NACE agent learn a level: observe, learn, plan, act, for --steps steps.
+SEED = typer.Option(0, help="Seed of the world and the agent: same seed, same run.")
+SAVE = typer.Option(None, help="Where to save the knowledge (default: .nace/LEVEL.json).")
+LOAD = typer.Option(None, help="Start from saved knowledge, and go on.")
+NO_SAVE = typer.Option(False, "--no-save", help="Do not save the knowledge.")
+HORIZON = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched.")
+QUEUE_BOUND = typer.Option(AgentConfig.queue_bound, min=1,
+                           help="Most states waiting in the planner's queue.")
+MAX_STATES = typer.Option(AgentConfig.max_states, min=1,
+                          help="Most predicted states one search visits.")
+THRESHOLD = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
+                         help="Truth expectation a rule needs to be used.")
+WORLD_CURIOSITY = typer.Option(
+    False, "--world-curiosity/--no-world-curiosity",
+    help="Also plan toward uncertain changes the agent does not cause.")
+SLIPPERY = typer.Option(None, min=0.0, max=1.0,
+                        help="Probability that an action is replaced by a random one.")
+ROTATIONS = typer.Option(None, "--rotations/--no-rotations",
+                         help="Rotated rule variants (default: the level's).")
+ACTION_INDEPENDENCE = typer.Option(
+    None, "--action-independence/--no-action-independence",
+    help="Copies of external-change rules for every action (default: the level's).")
+SPATIAL_EQUIVARIANCE = typer.Option(
+    True, "--spatial-equivariance/--no-spatial-equivariance",
+    help="Rules apply anywhere; off: each rule only where it was learned.")
+ATTENTIONAL_BIAS = typer.Option(
+    True, "--attentional-bias/--no-attentional-bias",
+    help="Learn from changed or mispredicted cells only; off: from every seen cell.")
+STATE_TRACKING = typer.Option(
+    True, "--state-tracking/--no-state-tracking",
+    help="Remember cells outside the view; off: only the current window is known.")
 
-    What it learned is saved at the end (and on Ctrl-C) as a knowledge file.
-    """
-    config = AgentConfig(horizon=horizon, queue_bound=queue_bound, max_states=max_states,
-                         threshold=threshold, world_curiosity=world_curiosity,
-                         rotations=rotations, action_independence=action_independence,
-                         spatial_equivariance=spatial_equivariance,
-                         attentional_bias=attentional_bias, state_tracking=state_tracking)
+
+@dataclass
+class Setup:
+    """A run ready to start: its world, its agent, and where its knowledge goes."""
+
+    level_name: str
+    config: AgentConfig
+    stepper: AgentRun
+    saved: Optional[knowledge_file.SavedKnowledge]
+    target: Optional[Path]
+
+    def save(self) -> Optional[str]:
+        """Save what the agent knows now to the target; gives the path, or None if off."""
+        if self.target is None:
+            return None
+        agent = self.stepper.agent
+        earlier = self.saved.steps if self.saved else 0
+        knowledge_file.save(knowledge_file.snapshot(
+            self.level_name, agent.knowledge, agent.focus, self.config,
+            earlier + self.stepper.result.steps), self.target)
+        return str(self.target)
+
+
+def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], no_save: bool,
+            slippery: Optional[float], **settings) -> Setup:
+    """The config from the options, the level, the saved knowledge, and a started run."""
+    config = AgentConfig(**settings)
     loaded_level = resolve_level(level)
     saved = knowledge_file.load(load, loaded_level.name) if load else None
     target = None if no_save else (save or load or knowledge_file.default_path(loaded_level.name))
     if target is not None and target != load:
         knowledge_file.check_writable(target, loaded_level.name)
     env, agent = prepare(loaded_level, config, seed, slippery, saved)
+    return Setup(loaded_level.name, config, AgentRun(env, agent, seed), saved, target)
+
+
+@app.command("run")
+@reports_errors
+def run_command(
+    level: str = typer.Argument(..., help=LEVEL_HELP),
+    steps: int = typer.Option(300, min=1, help="Steps to run."),
+    seed: int = SEED,
+    headless: bool = typer.Option(False, "--headless",
+                                  help="No map view: a progress bar, then a summary."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object at the end."),
+    save: Optional[Path] = SAVE,
+    load: Optional[Path] = LOAD,
+    no_save: bool = NO_SAVE,
+    delay: float = typer.Option(0.1, min=0.0,
+                                help="Seconds to wait after each step in the live view; 0: "
+                                     "as fast as it can go (drawing at most 30 frames a "
+                                     "second)."),
+    horizon: int = HORIZON,
+    queue_bound: int = QUEUE_BOUND,
+    max_states: int = MAX_STATES,
+    threshold: float = THRESHOLD,
+    world_curiosity: bool = WORLD_CURIOSITY,
+    slippery: Optional[float] = SLIPPERY,
+    rotations: Optional[bool] = ROTATIONS,
+    action_independence: Optional[bool] = ACTION_INDEPENDENCE,
+    spatial_equivariance: bool = SPATIAL_EQUIVARIANCE,
+    attentional_bias: bool = ATTENTIONAL_BIAS,
+    state_tracking: bool = STATE_TRACKING,
+) -> None:
+    """Let the NACE agent learn a level: observe, learn, plan, act, for --steps steps.
+
+    On a terminal it shows the world, the agent's map, the end of its plan, the rules it
+    learned and what happened, live; any key pauses it and gives the keys of `nace step`.
+    Elsewhere it prints plain text frames. What it learned is saved at the end (and on
+    Ctrl-C) as a knowledge file.
+    """
+    setup = _set_up(level, seed, save, load, no_save, slippery, horizon=horizon,
+                    queue_bound=queue_bound, max_states=max_states, threshold=threshold,
+                    world_curiosity=world_curiosity, rotations=rotations,
+                    action_independence=action_independence,
+                    spatial_equivariance=spatial_equivariance,
+                    attentional_bias=attentional_bias, state_tracking=state_tracking)
     console = Console(stderr=json_output)
-    if headless and not json_output:
-        result = _with_progress(console, env, agent, steps, seed)
-    elif json_output:
-        result = run(env, agent, steps, seed)
+    stepper = setup.stepper
+    if json_output:
+        _run_steps(stepper, steps)
+    elif headless:
+        _with_progress(console, stepper, steps)
+    elif not console.is_terminal:
+        _run_steps(stepper, steps, lambda: typer.echo(plain_frame(_plain_snapshot(stepper))))
     else:
-        with _drawer(console, env, agent, delay) as draw:
-            result = run(env, agent, steps, seed, draw)
-    figures = summary(result, agent)
-    if target is not None:
-        earlier = saved.steps if saved else 0
-        knowledge_file.save(knowledge_file.snapshot(loaded_level.name, agent.knowledge,
-                                                    agent.focus, config, earlier + result.steps),
-                            target)
-        figures["knowledge"] = str(target)
+        _watch(console, stepper, setup, steps=steps, delay=delay, paused=False)
+    result = stepper.finish()
+    figures = summary(result, stepper.agent)
+    saved_to = setup.save()
+    if saved_to:
+        figures["knowledge"] = saved_to
     if json_output:
         typer.echo(json.dumps(figures))
     else:
         console.print(summary_table({k: v for k, v in figures.items() if k != "knowledge"},
-                                    str(target) if target else None))
+                                    saved_to))
     if result.interrupted:
         raise typer.Exit(130)
 
 
-@contextlib.contextmanager
-def _drawer(console: Console, env, agent, delay: float):
-    """A step callback that draws each step: a live view on a terminal, text frames otherwise;
-    the live view ends with the block, however it ends."""
-    legend = {glyph: name for glyph, name in env.spec.glyph_names}
-    started = time.perf_counter()
+@app.command("step")
+@reports_errors
+def step_command(
+    level: str = typer.Argument(..., help=LEVEL_HELP),
+    seed: int = SEED,
+    save: Optional[Path] = SAVE,
+    load: Optional[Path] = LOAD,
+    no_save: bool = NO_SAVE,
+    delay: float = typer.Option(0.1, min=0.0,
+                                help="Seconds between steps while running continuously (c)."),
+    horizon: int = HORIZON,
+    queue_bound: int = QUEUE_BOUND,
+    max_states: int = MAX_STATES,
+    threshold: float = THRESHOLD,
+    world_curiosity: bool = WORLD_CURIOSITY,
+    slippery: Optional[float] = SLIPPERY,
+    rotations: Optional[bool] = ROTATIONS,
+    action_independence: Optional[bool] = ACTION_INDEPENDENCE,
+    spatial_equivariance: bool = SPATIAL_EQUIVARIANCE,
+    attentional_bias: bool = ATTENTIONAL_BIAS,
+    state_tracking: bool = STATE_TRACKING,
+) -> None:
+    """Step the NACE agent by hand, in an interactive terminal.
 
-    def snapshot(report: StepReport) -> RunSnapshot:
-        decision = report.decision
-        elapsed = time.perf_counter() - started
-        return RunSnapshot(
-            level=env.spec.name, step=report.step, score=report.score,
-            value_names=env.spec.value_names, values=report.observation.values,
-            behaviour=decision.behaviour, plan=decision.plan,
-            rules=len(agent.knowledge.rules),
-            steps_per_second=report.step / elapsed if elapsed > 0 else 0.0,
-            world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
-            predicted=tuple(agent.rows_of(decision.final)), legend=legend,
-            events=report.observation.events)
+    space or enter: one step of the agent's own. w/a/s/d or arrows: take that action for it
+    (it learns from it as from its own). i then a direction: the predicted outcome of that
+    action, without acting. p: walk through the plan's predicted states. r: all rules, paged.
+    c: run until any key. k: save the knowledge. ?: the keys. q or Ctrl-C: quit.
 
-    if not console.is_terminal:
-        def draw_plain(report: StepReport) -> None:
-            typer.echo(plain_frame(snapshot(report)))
-        yield draw_plain
-        return
-
-    def draw_live(report: StepReport) -> None:
-        live.update(run_frame(snapshot(report)), refresh=True)
-        if delay:
-            time.sleep(delay)
-    with Live(console=console, auto_refresh=False, transient=False) as live:
-        yield draw_live
+    The knowledge is saved on quit (unless --no-save).
+    """
+    console = Console()
+    terminal.require_terminal(sys.stdin, console.file, command="nace step")
+    setup = _set_up(level, seed, save, load, no_save, slippery, horizon=horizon,
+                    queue_bound=queue_bound, max_states=max_states, threshold=threshold,
+                    world_curiosity=world_curiosity, rotations=rotations,
+                    action_independence=action_independence,
+                    spatial_equivariance=spatial_equivariance,
+                    attentional_bias=attentional_bias, state_tracking=state_tracking)
+    _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
+    result = setup.stepper.finish()
+    saved_to = setup.save()
+    console.print(summary_table(summary(result, setup.stepper.agent), saved_to))
 
 
-def _with_progress(console: Console, env, agent, steps: int, seed: int):
+def _run_steps(stepper: AgentRun, steps: int, after: Optional[Callable[[], None]] = None) -> None:
+    try:
+        for _ in range(steps):
+            stepper.step()
+            if after is not None:
+                after()
+    except KeyboardInterrupt:
+        stepper.result.interrupted = True
+
+
+def _plain_snapshot(stepper: AgentRun) -> RunSnapshot:
+    """A text frame of the step just taken: the world and map after it, the plan it
+    followed."""
+    report, env, agent = stepper.last, stepper.env, stepper.agent
+    decision = report.decision
+    return RunSnapshot(
+        level=env.spec.name, step=report.step, score=report.score,
+        value_names=env.spec.value_names, values=report.observation.values,
+        behaviour=decision.behaviour, plan=decision.plan, rules=len(agent.knowledge.rules),
+        steps_per_second=stepper.result.steps_per_second,
+        world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
+        predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
+        events=report.observation.events, episode=stepper.result.episodes)
+
+
+def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional[int],
+           delay: float, paused: bool) -> None:
+    """The live view; with a keyboard on stdin, also its keys. Ctrl-C ends it as a quit."""
+    from nace_cli.live import Watch
+
+    def watch(keys: Optional[int]) -> None:
+        Watch(stepper, console, delay=delay, keys=keys, steps=steps, paused=paused,
+              save=setup.save, keep_last_frame=not paused).loop()
+
+    try:
+        if _interactive(sys.stdin):
+            with terminal.raw_keys(sys.stdin) as keys:
+                watch(keys)
+        else:
+            watch(None)
+    except KeyboardInterrupt:
+        stepper.result.interrupted = True
+
+
+def _interactive(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _with_progress(console: Console, stepper: AgentRun, steps: int) -> None:
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
                   console=console, transient=True) as progress:
-        task = progress.add_task(env.spec.name, total=steps, score=0)
-
-        def advance(report: StepReport) -> None:
-            progress.update(task, completed=report.step, score=report.score)
-        return run(env, agent, steps, seed, advance)
+        task = progress.add_task(stepper.env.spec.name, total=steps, score=0)
+        _run_steps(stepper, steps,
+                   lambda: progress.update(task, completed=stepper.result.steps,
+                                           score=stepper.score))
 
 
 @app.command("rules")

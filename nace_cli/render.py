@@ -7,6 +7,7 @@ agent's live view draw the world alike. Nothing here steps a world or reads a ke
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from itertools import groupby
 from typing import Mapping, Optional, Sequence
@@ -14,6 +15,7 @@ from typing import Mapping, Optional, Sequence
 from rich.console import Console, ConsoleOptions, Group, RenderableType, RenderResult
 from rich.measure import Measurement
 from rich.panel import Panel
+from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 
@@ -65,6 +67,50 @@ def map_text(rows: Sequence[str], legend: Mapping[str, str]) -> Text:
             text.append("\n")
         for glyph, run in groupby(row):  # one span per run of a glyph, not one per cell
             text.append(glyph * len(list(run)), style_of(legend.get(glyph)))
+    return text
+
+
+UNKNOWN_CELL = "·"
+"""How a cell the agent has not seen is drawn in its map."""
+UNSEEN = "."
+"""The glyph the agent's map holds for such a cell."""
+VIEW_BACKGROUND = "grey15"
+"""The background of the cells in the agent's view, in its map."""
+
+
+@functools.lru_cache(maxsize=512)
+def _belief_style(type_name: Optional[str], in_view: bool) -> Style:
+    base = Style.parse(style_of(type_name))
+    if in_view:
+        return base if base.bgcolor else base + Style(bgcolor=VIEW_BACKGROUND)
+    return base + Style(dim=True)
+
+
+def belief_text(rows: Sequence[str], legend: Mapping[str, str],
+                window: Optional[tuple[int, int, int, int]]) -> Text:
+    """An agent's map: unknown cells as a dim dot, the cells inside ``window`` (top, left,
+    height, width) on a lit background, remembered cells outside it dimmed. Without a window
+    (a predicted state) nothing is dimmed."""
+    text = Text(no_wrap=True, overflow="crop", end="")
+    for number, row in enumerate(rows):
+        if number:
+            text.append("\n")
+        if window is None:
+            segments = [(row, True)]
+        else:
+            top, left, height, width = window
+            if top <= number < top + height:
+                start, end = max(left, 0), max(left + width, 0)
+                segments = [(row[:start], False), (row[start:end], True), (row[end:], False)]
+            else:
+                segments = [(row, False)]
+        for segment, lit in segments:
+            for glyph, run in groupby(segment):
+                count = len(list(run))
+                if glyph == UNSEEN:
+                    text.append(UNKNOWN_CELL * count, style_of(None))
+                else:
+                    text.append(glyph * count, _belief_style(legend.get(glyph), lit))
     return text
 
 

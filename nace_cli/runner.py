@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass, field
 from typing import Callable, Optional
 
@@ -49,47 +49,129 @@ class RunResult:
         return self.steps / self.seconds if self.seconds > 0 else 0.0
 
 
+LOG_LENGTH = 200
+"""Lines of the run's event log kept for people watching."""
+
+
+class AgentRun:
+    """One run of the agent, one step at a time: driven by :func:`run`, or by a person who
+    steps it, acts for it and looks into what it expects.
+
+    The decision for the next step is made once and kept until the step is taken, so that
+    looking at it (its plan, its imagined states) changes nothing: a run stepped by hand with
+    the agent's own choices is the same run as an unattended one with the same seed.
+    """
+
+    def __init__(self, env: Environment, agent: NaceAgent, seed: int) -> None:
+        self.env, self.agent = env, agent
+        self.result = RunResult(level=env.spec.name, seed=seed)
+        self.log: deque[str] = deque(maxlen=LOG_LENGTH)
+        self.last: Optional[StepReport] = None
+        self._episode_score = 0
+        self._pending: Optional[Decision] = None
+        self._pending_seconds = 0.0
+        """How long the pending decision took to make; it counts toward its step."""
+        tick = time.perf_counter()
+        self.observation = env.reset(seed)
+        agent.start(self.observation)
+        self.result.seconds += time.perf_counter() - tick
+
+    @property
+    def score(self) -> int:
+        """The score so far, over all episodes."""
+        return self.result.score + self._episode_score
+
+    def next_decision(self) -> Decision:
+        """What the agent will do at the next step, unless told otherwise."""
+        if self._pending is None:
+            tick = time.perf_counter()
+            self._pending = self.agent.decide()
+            self._pending_seconds = time.perf_counter() - tick
+        return self._pending
+
+    def step(self, action: Optional[str] = None) -> StepReport:
+        """One step: the agent's own decision, or ``action`` chosen for it."""
+        if action is None:
+            decision = self.next_decision()
+            deciding = self._pending_seconds
+        else:
+            deciding = 0.0
+        tick = time.perf_counter()
+        if action is not None:
+            decision = self.agent.take(action)
+        self._pending = None
+        env, agent, result = self.env, self.agent, self.result
+        observation = env.step(decision.action)
+        agent.learn(observation)
+        number = result.steps = result.steps + 1
+        result.behaviours[decision.behaviour] += 1
+        result.events.update(observation.events)
+        for event in observation.events:
+            result.first_event_step.setdefault(event, number)
+        if observation.reward > 0 and result.first_reward_step is None:
+            result.first_reward_step = number
+        self._episode_score = observation.values[0]
+        total = self.score
+        result.inventory = dict(zip(env.spec.value_names[1:], observation.values[1:]))
+        self._note(number, decision, observation)
+        if observation.episode_end:
+            result.score, self._episode_score = total, 0
+            result.episodes += 1
+            self.log.append(f"step {number}: episode {result.episodes} begins")
+            observation = env.reset()
+            agent.start(observation)
+        self.observation = observation
+        elapsed = time.perf_counter() - tick + deciding
+        result.seconds += elapsed
+        result.slowest_step = max(result.slowest_step, elapsed)
+        result.score_at[number] = total
+        self.last = StepReport(number, decision, observation, total, elapsed)
+        return self.last
+
+    def _note(self, number: int, decision: Decision, observation: Observation) -> None:
+        """The step's entries in the event log: rewards and events, new rules, failed
+        predictions and forgotten rules."""
+        log = self.log
+        if observation.reward:
+            log.append(f"step {number}: reward {observation.reward:+d}")
+        for event in observation.events:
+            log.append(f"step {number}: {event}")
+        learned = self.agent.knowledge.last_step
+        used = set(self.agent.applied_rules())
+        failed = [rule for rule in learned.contradicted if rule in used]
+        for rule in sorted(failed)[:2]:
+            log.append(f"step {number}: prediction failed: {rule.notation()}")
+        if learned.made:
+            more = len(learned.made) - 1 + learned.derived
+            log.append(f"step {number}: new rule {learned.made[0].notation()}"
+                       + (f" (+{more} more)" if more else ""))
+        if learned.forgotten:
+            more = len(learned.forgotten) - 1
+            log.append(f"step {number}: forgot {learned.forgotten[0].notation()}"
+                       + (f" (+{more} more)" if more else ""))
+
+    def finish(self) -> RunResult:
+        """The run's figures; the score includes the episode still going on."""
+        self.result.score += self._episode_score
+        self._episode_score = 0
+        return self.result
+
+
 def run(env: Environment, agent: NaceAgent, steps: int, seed: int,
         on_step: Optional[Callable[[StepReport], None]] = None) -> RunResult:
-    """Run ``steps`` steps; the environment is reset with ``seed`` once, then as episodes end."""
-    spec = env.spec
-    result = RunResult(level=spec.name, seed=seed)
-    observation = env.reset(seed)
-    agent.start(observation)
-    episode_score = 0
-    started = time.perf_counter()
+    """Run ``steps`` steps; the environment is reset with ``seed`` once, then as episodes end.
+
+    ``seconds`` counts the agent's and the world's time, not what ``on_step`` spends.
+    """
+    stepper = AgentRun(env, agent, seed)
     try:
-        for number in range(1, steps + 1):
-            tick = time.perf_counter()
-            decision = agent.decide()
-            observation = env.step(decision.action)
-            agent.learn(observation)
-            result.steps = number
-            result.behaviours[decision.behaviour] += 1
-            result.events.update(observation.events)
-            for event in observation.events:
-                result.first_event_step.setdefault(event, number)
-            if observation.reward > 0 and result.first_reward_step is None:
-                result.first_reward_step = number
-            episode_score = observation.values[0]
-            total = result.score + episode_score
-            result.inventory = dict(zip(spec.value_names[1:], observation.values[1:]))
-            if observation.episode_end:
-                result.score = total
-                episode_score = 0
-                result.episodes += 1
-                observation = env.reset()
-                agent.start(observation)
-            elapsed = time.perf_counter() - tick
-            result.slowest_step = max(result.slowest_step, elapsed)
-            result.score_at[number] = total
+        for _ in range(steps):
+            report = stepper.step()
             if on_step is not None:
-                on_step(StepReport(number, decision, observation, total, elapsed))
+                on_step(report)
     except KeyboardInterrupt:
-        result.interrupted = True
-    result.score += episode_score
-    result.seconds = time.perf_counter() - started
-    return result
+        stepper.result.interrupted = True
+    return stepper.finish()
 
 
 def prepare(level: Level, config: AgentConfig, seed: int, slippery: Optional[float] = None,

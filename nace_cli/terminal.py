@@ -32,7 +32,7 @@ _NAMED = {"\r": "enter", "\n": "enter", " ": "space", "\t": "tab", "\x7f": "back
 _IFLAG, _LFLAG, _CC = 0, 3, 6
 
 
-def require_terminal(*streams: TextIO) -> None:
+def require_terminal(*streams: TextIO, command: str = "nace play") -> None:
     """Raise a NaceError unless every stream is an interactive terminal."""
     for stream in streams:
         try:
@@ -40,7 +40,7 @@ def require_terminal(*streams: TextIO) -> None:
         except (AttributeError, ValueError):  # closed, or not a real file
             interactive = False
         if not interactive:
-            raise NaceError("nace play needs an interactive terminal")
+            raise NaceError(f"{command} needs an interactive terminal")
 
 
 @contextmanager

@@ -2,15 +2,9 @@
 
 from __future__ import annotations
 
-import fcntl
 import io
 import os
-import re
-import select
 import signal
-import struct
-import subprocess
-import sys
 import termios
 import time
 from contextlib import contextmanager
@@ -24,10 +18,9 @@ from nace_cli.cli import app
 from nace_cli.errors import NaceError
 from nace_cli.play import PlaySession
 from nace_cli.world.level import parse_level, resolve_level
+from pty_terminal import InPty
 
 ROOT = Path(__file__).resolve().parents[1]
-TIMEOUT = 10.0
-"""Seconds any one wait on the child may take before the test fails (never hangs)."""
 
 
 # --- terminal: key-at-a-time mode and key names ----------------------------------------------
@@ -204,78 +197,9 @@ def test_play_help_explains_the_keys():
         assert word in result.output.lower()
 
 
-ANSI = re.compile(r"\x1b(\[[0-9;?]*[ -/]*[@-~]|[()][0-9A-B]|[=>78])")
-
-
-class PlayedInPty:
-    """``python -m nace_cli play ...`` run on a pseudo-terminal it has as its controlling
-    terminal; the test is the keyboard and reads the screen."""
-
-    def __init__(self, *args: str, rows: int = 30, cols: int = 100) -> None:
-        self.master, self.slave = os.openpty()
-        fcntl.ioctl(self.slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
-        self.settings_before = termios.tcgetattr(self.slave)
-        env = {key: value for key, value in os.environ.items()
-               if key not in ("COLUMNS", "LINES", "NO_COLOR")}
-        env["TERM"] = "xterm-256color"
-        self.output = b""
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "nace_cli", "play", *args], cwd=ROOT, env=env,
-            stdin=self.slave, stdout=self.slave, stderr=self.slave, start_new_session=True,
-            preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
-
-    def read_for(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while (left := end - time.monotonic()) > 0:
-            readable, _, _ = select.select([self.master], [], [], min(left, 0.05))
-            if readable:
-                try:
-                    self.output += os.read(self.master, 65536)
-                except OSError:
-                    return
-
-    def text(self) -> str:
-        return ANSI.sub("", self.output.decode("utf-8", errors="replace"))
-
-    def screen(self) -> str:
-        """The last frame drawn: Rich starts each one by homing the cursor."""
-        last = self.output.decode("utf-8", errors="replace").rsplit("\x1b[H", 1)[-1]
-        return ANSI.sub("", last)
-
-    def wait_for(self, pattern: str) -> str:
-        end = time.monotonic() + TIMEOUT
-        while time.monotonic() < end:
-            screen = self.screen()
-            if re.search(pattern, screen):
-                return screen
-            if self.process.poll() is not None:
-                break
-            self.read_for(0.05)
-        raise AssertionError(f"{pattern!r} never appeared; last screen:\n{self.screen()}")
-
-    def press(self, keys: bytes, then: str) -> str:
-        os.write(self.master, keys)
-        return self.wait_for(then)
-
-    def exit_code(self) -> int:
-        end = time.monotonic() + TIMEOUT
-        while self.process.poll() is None and time.monotonic() < end:
-            self.read_for(0.05)
-        self.read_for(0.1)
-        assert self.process.poll() is not None, "nace play did not end"
-        return self.process.returncode
-
-    def close(self) -> None:
-        if self.process.poll() is None:
-            self.process.kill()
-        self.process.wait(timeout=TIMEOUT)
-        os.close(self.master)
-        os.close(self.slave)
-
-
 @contextmanager
 def played(*args: str):
-    game = PlayedInPty(*args)
+    game = InPty("play", *args)
     try:
         yield game
     finally:

@@ -17,6 +17,8 @@ from nace_cli.agent.state import PAD, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
 
 BEHAVIOURS = ("ACHIEVE", "CURIOUS", "EXPLORE", "BABBLE")
+MANUAL = "MANUAL"
+"""The behaviour of a step whose action a person chose."""
 
 
 @dataclass
@@ -56,6 +58,9 @@ class NaceAgent:
         self._unsure: list[tuple[int, int]] = []
         self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
+        self._observed = 0
+        """Observations taken in so far; a model built after the last one still holds."""
+        self._model: Optional[tuple[int, Predictor, Prediction]] = None
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
@@ -65,6 +70,7 @@ class NaceAgent:
         self._expected_grid, self._applied, self._unsure, self._foreseen = None, None, [], []
         self.last_step = observe(self.belief, observation, None, None,
                                  self.config.state_tracking)
+        self._observed += 1
         self._track_focus(self.last_step)
 
     def learn(self, observation: Observation) -> StepChanges:
@@ -72,6 +78,7 @@ class NaceAgent:
         action = self.last_decision.action if self.last_decision else None
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
+        self._observed += 1
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
         self.last_step = step
@@ -105,9 +112,49 @@ class NaceAgent:
                         for r, c in np.argwhere(np.isin(inner, list(focus))))
         return Prediction(belief.cells(), anchors, belief.inventory, 1.0, 0.0, False)
 
+    def model(self) -> tuple[Predictor, Prediction]:
+        """The predictor and the present state the next decision plans with: made once per
+        observation, so that looking into it (imagining, walking a plan) changes nothing."""
+        if self._model is None or self._model[0] != self._observed:
+            predictor = self.predictor()
+            self._model = (self._observed, predictor, self.present(predictor))
+        return self._model[1], self._model[2]
+
+    def imagine(self, action: str) -> Optional[Prediction]:
+        """The state the agent expects after ``action`` from the present, without acting."""
+        predictor, start = self.model()
+        return predictor.predict(start.cells, start.anchors, start.inventory, action,
+                                 explain=True)
+
+    def imagine_plan(self, actions: tuple[str, ...]) -> list[Optional[Prediction]]:
+        """The expected state after each action of a plan in turn; None once it cannot be
+        foreseen."""
+        predictor, state = self.model()
+        states: list[Optional[Prediction]] = []
+        for action in actions:
+            following = predictor.predict(state.cells, state.anchors, state.inventory, action,
+                                          explain=True)
+            states.append(following)
+            if following is None:
+                states.extend([None] * (len(actions) - len(states)))
+                break
+            state = following
+        return states
+
+    def take(self, action: str) -> Decision:
+        """A person's choice of action: the agent expects what it would of its own and learns
+        from what follows as from its own step."""
+        if action not in self.spec.actions:
+            raise ValueError(f"unknown action {action!r}")
+        expected = self.imagine(action)
+        self._remember_expectation(expected)
+        certainty = expected.certainty if expected is not None else 1.0
+        decision = Decision(action, MANUAL, (action,), expected, expected, certainty, 0)
+        self.last_decision = decision
+        return decision
+
     def decide(self) -> Decision:
-        predictor = self.predictor()
-        start = self.present(predictor)
+        predictor, start = self.model()
         agent_code = self.codebook.codes.get(self.focus.value or "", -1)
         last_seen = np.full(self.belief.grid.shape, -1, dtype=np.int64)
         last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
@@ -139,6 +186,10 @@ class NaceAgent:
                             plan.final if plan else expected, certainty, found.states)
         self.last_decision = decision
         return decision
+
+    def applied_rules(self) -> list[Rule]:
+        """The rules the last step's expectation was made with."""
+        return list(self._applied.values()) if self._applied else []
 
     def rows_of(self, state: Optional[Prediction]) -> list[str]:
         """A predicted state as glyph rows, for people watching."""

@@ -60,6 +60,24 @@ class Focus:
 
 
 @dataclass
+class StepLearning:
+    """What one step did to the rules, for people watching; it plays no part in learning."""
+
+    made: list[Rule] = field(default_factory=list)
+    """Rules made from this step's observation (or observed again after being forgotten)."""
+    derived: int = 0
+    """Variants made alongside them (rotations, copies for other actions)."""
+    confirmed: set[Rule] = field(default_factory=set)
+    contradicted: set[Rule] = field(default_factory=set)
+    forgotten: list[Rule] = field(default_factory=list)
+    """Rules dropped this step because the evidence turned against them."""
+
+    @property
+    def changed(self) -> set[Rule]:
+        return set(self.made) | self.confirmed | self.contradicted
+
+
+@dataclass
 class Knowledge:
     """Every rule the agent has made, with its evidence."""
 
@@ -67,8 +85,8 @@ class Knowledge:
     forgotten: dict[Rule, Evidence] = field(default_factory=dict)
     """Rules dropped as refuted, with their evidence: not made again as variants, and when
     observed again they come back with the evidence they had."""
-    changed_last: set[Rule] = field(default_factory=set)
-    """Rules made or given evidence in the last step, for people watching."""
+    last_step: StepLearning = field(default_factory=StepLearning)
+    """What the last step made, confirmed, contradicted and forgot."""
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20) -> bool:
         """Make ``rule`` (one positive observation), unless it exists; ``observed`` is False for
@@ -84,7 +102,10 @@ class Knowledge:
             self.rules[rule] = old
         else:
             self.rules[rule] = Evidence(1, 0)
-        self.changed_last.add(rule)
+        if observed:
+            self.last_step.made.append(rule)
+        else:
+            self.last_step.derived += 1
         return True
 
     def forget_refuted(self, below: float, least_evidence: int = 4) -> None:
@@ -92,7 +113,7 @@ class Knowledge:
         for rule in [r for r, e in self.rules.items()
                      if e.total >= least_evidence and e.expectation < below]:
             self.forgotten[rule] = self.rules.pop(rule)
-            self.changed_last.discard(rule)
+            self.last_step.forgotten.append(rule)
 
     def usable(self, config: AgentConfig, rng: np.random.Generator,
                nothing_happened: bool) -> list[tuple[Rule, float]]:
@@ -124,7 +145,7 @@ class Hypothesizer:
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]]) -> None:
-        knowledge.changed_last = set()
+        knowledge.last_step = StepLearning()
         if step.action is None:
             return
         self._weigh(knowledge, step, codebook)
@@ -193,15 +214,15 @@ class Hypothesizer:
             if values_wrong:
                 wrong = mask
             right = mask & ~wrong & attention
-            touched = False
-            for _ in range(int(wrong.sum())):
+            wrongs, rights = int(wrong.sum()), int(right.sum())
+            for _ in range(wrongs):
                 evidence.add(False, cap)
-                touched = True
-            for _ in range(int(right.sum())):
+            for _ in range(rights):
                 evidence.add(True, cap)
-                touched = True
-            if touched:
-                knowledge.changed_last.add(rule)
+            if wrongs:
+                knowledge.last_step.contradicted.add(rule)
+            elif rights:
+                knowledge.last_step.confirmed.add(rule)
 
     @staticmethod
     def _matches(rule: Rule, grid: np.ndarray, attended: np.ndarray,
