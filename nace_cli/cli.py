@@ -14,11 +14,12 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from nace_cli import terminal
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import NaceError
-from nace_cli import terminal
-from nace_cli.run_view import RunSnapshot, plain_frame, summary_table
+from nace_cli.live import Watch, plain_snapshot
+from nace_cli.run_view import plain_frame, summary_table
 from nace_cli.runner import AgentRun, prepare, summary
 from nace_cli.world.level import resolve_level, shipped_level_names
 
@@ -194,7 +195,7 @@ def run_command(
     elif headless:
         _with_progress(console, stepper, steps)
     elif not console.is_terminal:
-        _run_steps(stepper, steps, lambda: typer.echo(plain_frame(_plain_snapshot(stepper))))
+        _run_steps(stepper, steps, lambda: typer.echo(plain_frame(plain_snapshot(stepper))))
     else:
         _watch(console, stepper, setup, steps=steps, delay=delay, paused=False)
     result = stepper.finish()
@@ -242,14 +243,14 @@ def step_command(
 
     The knowledge is saved on quit (unless --no-save).
     """
-    console = Console()
-    terminal.require_terminal(sys.stdin, console.file, command="nace step")
     setup = _set_up(level, seed, save, load, no_save, slippery, horizon=horizon,
                     queue_bound=queue_bound, max_states=max_states, threshold=threshold,
                     world_curiosity=world_curiosity, rotations=rotations,
                     action_independence=action_independence,
                     spatial_equivariance=spatial_equivariance,
                     attentional_bias=attentional_bias, state_tracking=state_tracking)
+    console = Console()
+    terminal.require_terminal(sys.stdin, console.file, command="nace step")
     _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
     result = setup.stepper.finish()
     saved_to = setup.save()
@@ -266,26 +267,9 @@ def _run_steps(stepper: AgentRun, steps: int, after: Optional[Callable[[], None]
         stepper.result.interrupted = True
 
 
-def _plain_snapshot(stepper: AgentRun) -> RunSnapshot:
-    """A text frame of the step just taken: the world and map after it, the plan it
-    followed."""
-    report, env, agent = stepper.last, stepper.env, stepper.agent
-    decision = report.decision
-    return RunSnapshot(
-        level=env.spec.name, step=report.step, score=report.score,
-        value_names=env.spec.value_names, values=report.observation.values,
-        behaviour=decision.behaviour, plan=decision.plan, rules=len(agent.knowledge.rules),
-        steps_per_second=stepper.result.steps_per_second,
-        world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
-        predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
-        events=report.observation.events, episode=stepper.result.episodes)
-
-
 def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional[int],
            delay: float, paused: bool) -> None:
     """The live view; with a keyboard on stdin, also its keys. Ctrl-C ends it as a quit."""
-    from nace_cli.live import Watch
-
     def watch(keys: Optional[int]) -> None:
         Watch(stepper, console, delay=delay, keys=keys, steps=steps, paused=paused,
               save=setup.save, keep_last_frame=not paused).loop()

@@ -333,6 +333,21 @@ def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
         log=tuple(list(run.log)[-8:]), message=state.message, bindings=bindings)
 
 
+def plain_snapshot(stepper: AgentRun) -> RunSnapshot:
+    """A text frame of the step just taken: the world and map after it, the plan it
+    followed."""
+    report, env, agent = stepper.last, stepper.env, stepper.agent
+    decision = report.decision
+    return RunSnapshot(
+        level=env.spec.name, step=report.step, score=report.score,
+        value_names=env.spec.value_names, values=report.observation.values,
+        behaviour=decision.behaviour, plan=decision.plan, rules=len(agent.knowledge.rules),
+        steps_per_second=stepper.result.steps_per_second,
+        world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
+        predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
+        events=report.observation.events, episode=stepper.result.episodes)
+
+
 def _outlook(predicted: Optional[Prediction]) -> str:
     if predicted is None:
         return "no change foreseen"
