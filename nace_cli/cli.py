@@ -255,6 +255,8 @@ def step_command(
     result = setup.stepper.finish()
     saved_to = setup.save()
     console.print(summary_table(summary(result, setup.stepper.agent), saved_to))
+    if result.interrupted:
+        raise typer.Exit(130)
 
 
 def _run_steps(stepper: AgentRun, steps: int, after: Optional[Callable[[], None]] = None) -> None:

@@ -162,7 +162,7 @@ class Watch:
         if key is not None:
             self.state.running = False
             if key in QUIT_KEYS:
-                self._quit = True
+                self.press(key)
             self.draw()
 
     def _wait_for_key(self) -> None:
@@ -191,7 +191,9 @@ class Watch:
         """Act on one key of a paused view."""
         state = self.state
         state.message = ""
-        if key in ("ctrl-c", "ctrl-d"):
+        if key == "ctrl-c":  # as an interrupt: the run says so, as it would unattended
+            self._quit = self.run.result.interrupted = True
+        elif key == "ctrl-d":
             self._quit = True
         elif state.screen == "rules":
             self._page_key(key)

@@ -56,7 +56,7 @@ def test_ctrl_c_in_step_saves_and_restores_the_terminal(tmp_path):
         term.wait_for(r"space step")
         term.press(b" ", r"step 1 ")
         term.press(b"\x03", "run summary")
-        assert term.exit_code() == 0
+        assert term.exit_code() == 130
         assert termios.tcgetattr(term.slave) == term.settings_before
     assert (tmp_path / ".nace" / "food.json").exists()
 
