@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import sys
@@ -133,10 +134,15 @@ class Setup:
         return str(self.target)
 
 
+def _agent_settings(options: dict) -> AgentConfig:
+    """The agent's config from a command's options: those named as its fields."""
+    names = {field.name for field in dataclasses.fields(AgentConfig)}
+    return AgentConfig(**{name: value for name, value in options.items() if name in names})
+
+
 def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], no_save: bool,
-            slippery: Optional[float], **settings) -> Setup:
-    """The config from the options, the level, the saved knowledge, and a started run."""
-    config = AgentConfig(**settings)
+            slippery: Optional[float], config: AgentConfig) -> Setup:
+    """The level, the saved knowledge, where the knowledge goes, and a started run."""
     loaded_level = resolve_level(level)
     saved = knowledge_file.load(load, loaded_level.name) if load else None
     target = None if no_save else (save or load or knowledge_file.default_path(loaded_level.name))
@@ -182,12 +188,7 @@ def run_command(
     Elsewhere it prints plain text frames. What it learned is saved at the end (and on
     Ctrl-C) as a knowledge file.
     """
-    setup = _set_up(level, seed, save, load, no_save, slippery, horizon=horizon,
-                    queue_bound=queue_bound, max_states=max_states, threshold=threshold,
-                    world_curiosity=world_curiosity, rotations=rotations,
-                    action_independence=action_independence,
-                    spatial_equivariance=spatial_equivariance,
-                    attentional_bias=attentional_bias, state_tracking=state_tracking)
+    setup = _set_up(level, seed, save, load, no_save, slippery, _agent_settings(locals()))
     console = Console(stderr=json_output)
     stepper = setup.stepper
     if json_output:
@@ -243,12 +244,7 @@ def step_command(
 
     The knowledge is saved on quit (unless --no-save).
     """
-    setup = _set_up(level, seed, save, load, no_save, slippery, horizon=horizon,
-                    queue_bound=queue_bound, max_states=max_states, threshold=threshold,
-                    world_curiosity=world_curiosity, rotations=rotations,
-                    action_independence=action_independence,
-                    spatial_equivariance=spatial_equivariance,
-                    attentional_bias=attentional_bias, state_tracking=state_tracking)
+    setup = _set_up(level, seed, save, load, no_save, slippery, _agent_settings(locals()))
     console = Console()
     terminal.require_terminal(sys.stdin, console.file, command="nace step")
     _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
