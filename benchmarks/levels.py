@@ -11,6 +11,7 @@ import argparse
 import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import fields
 
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
@@ -24,10 +25,10 @@ OBJECTIVE_EVENTS = {"cup-on-table": ("cup on table",), "pong": ("catch",)}
 """Events worth counting where the score alone does not tell the story."""
 
 
-def one_run(job: tuple[str, int, int]) -> dict:
-    level_name, seed, steps = job
+def one_run(job: tuple[str, int, int, dict]) -> dict:
+    level_name, seed, steps, settings = job
     env = GridWorld(resolve_level(level_name))
-    agent = NaceAgent(env.spec, AgentConfig(), seed=seed)
+    agent = NaceAgent(env.spec, AgentConfig(**settings), seed=seed)
     result = run(env, agent, steps, seed)
     half = steps // 2
     first_half = result.score_at.get(half, 0)
@@ -42,6 +43,17 @@ def one_run(job: tuple[str, int, int]) -> dict:
     }
 
 
+def setting(text: str) -> tuple[str, object]:
+    """``NAME=VALUE`` as an AgentConfig field and a value of that field's type."""
+    name, _, value = text.partition("=")
+    default = getattr(AgentConfig(), name, None)
+    if name not in {field.name for field in fields(AgentConfig)}:
+        raise SystemExit(f"levels.py: no agent setting named {name!r}")
+    if isinstance(default, bool) or default is None:
+        return name, value.lower() in ("1", "true", "yes", "on")
+    return name, type(default)(value)
+
+
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--levels", nargs="+", default=ORIGINAL)
@@ -49,15 +61,20 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--verbose", action="store_true", help="one line per run as well")
+    parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="agent settings other than the defaults, e.g. horizon=50 "
+                             "world_curiosity=true")
     args = parser.parse_args(argv)
-    jobs = [(level, seed, args.steps) for level in args.levels for seed in args.seeds]
+    settings = dict(setting(text) for text in args.set)
+    jobs = [(level, seed, args.steps, settings) for level in args.levels for seed in args.seeds]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(one_run, jobs))
     marks = [k for k in CHECKPOINTS if k <= args.steps]
     header = (f"{'level':16} {'mean score':>10} {'per seed':>22} "
               + " ".join(f"{'@' + str(k):>6}" for k in marks)
               + f" {'1st rwd':>8} {'rules':>6} {'wall s':>7} {'steps/s':>8} {'max step s':>10}")
-    print(f"{args.steps} steps, seeds {' '.join(map(str, args.seeds))}")
+    print(f"{args.steps} steps, seeds {' '.join(map(str, args.seeds))}"
+          + (f", {' '.join(args.set)}" if args.set else ""))
     print(header)
     for level in args.levels:
         rows = [r for r in results if r["level"] == level]

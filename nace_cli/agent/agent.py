@@ -101,7 +101,8 @@ class NaceAgent:
                 objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
         return Predictor(rules, codes, self.belief.padded_width, focus_codes, objective,
                          where=self.belief.flat, self_code=codes.get(self.focus.value or ""),
-                         world_curiosity=self.config.world_curiosity)
+                         world_curiosity=self.config.world_curiosity,
+                         encounter_curiosity=self.config.encounter_curiosity)
 
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""

@@ -28,6 +28,9 @@ class AgentConfig:
     """While some action has no rule, this share of curious steps babbles instead."""
     world_curiosity: bool = False
     """Also plan toward uncertain changes the agent does not cause (the paper's agent does)."""
+    encounter_curiosity: bool = True
+    """Be unsure of how the world's own changes go where the agent stands in their way (a
+    ball about to fly into it): the agent can bring that about, so it can find out."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

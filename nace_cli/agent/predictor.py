@@ -118,7 +118,7 @@ class Predictor:
                  padded_width: int, focus_codes: Iterable[int],
                  objective: Optional[tuple[int, int, int]] = None,
                  where: Optional[Callable] = None, self_code: Optional[int] = None,
-                 world_curiosity: bool = False) -> None:
+                 world_curiosity: bool = False, encounter_curiosity: bool = False) -> None:
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -150,6 +150,9 @@ class Predictor:
             for group in by_code.values():
                 group.freeze()
         self.positional = any(rule.where is not None for rule, _ in rules)
+        self.encounter_code = self_code if encounter_curiosity else None
+        """With encounter curiosity: a rule not about the agent still counts toward the
+        certainty where the agent stands on one of the cells it reads."""
         self.cache: dict = {}
 
     def _compile(self, rule: Rule, order: int, expectation: float, codes: dict[str, int],
@@ -172,6 +175,7 @@ class Predictor:
             return None
         cache = self.cache
         positional = self.positional
+        encounter_code = self.encounter_code
         best: dict[int, tuple] = {}
         claim = None  # the best-ranked rule that foresees the values change
         for q in anchors:
@@ -184,15 +188,15 @@ class Predictor:
                    else None, q if positional else 0)
             found = cache.get(key)
             if found is None:
-                found = cache[key] = _score_around(cells, q, group)
+                found = cache[key] = _score_around(cells, q, group, encounter_code)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim = found
-            for relative, rank, compiled in entries:
+            for relative, rank, compiled, encounter in entries:
                 cell = q + relative
                 held = best.get(cell)
                 if held is None or rank > held[0]:
-                    best[cell] = (rank, compiled, group.counts)
+                    best[cell] = (rank, compiled, group.counts or encounter)
             if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
                 claim = anchor_claim
         if not best:
@@ -233,10 +237,12 @@ class Predictor:
         return False
 
 
-def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
+def _score_around(cells: bytes, q: int, group: AnchorGroup,
+                  encounter_code: Optional[int] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, rank,
-    rule)`` for the best rule of each cell they predict, and the best of them that foresees the
-    values change, if any."""
+    rule, encounter)`` for the best rule of each cell they predict, and the best of them that
+    foresees the values change, if any. ``encounter`` is whether one of the cells the rule
+    reads holds ``encounter_code`` (the agent)."""
     best: dict[int, tuple] = {}
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -255,7 +261,11 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup) -> tuple:
     if not best:
         return (), None
     top = max(rank[0] for rank, _ in best.values())
-    entries = tuple((relative, rank, compiled) for relative, (rank, compiled) in best.items()
-                    if rank[0] == top)
-    claims = [(rank, compiled.rule) for _, rank, compiled in entries if compiled.changes_values]
+    entries = tuple((relative, rank, compiled,
+                     encounter_code is not None and rank[0] < 1.0 and any(
+                         cells[q + relative + delta] == encounter_code
+                         for delta, _ in compiled.conditions))
+                    for relative, (rank, compiled) in best.items() if rank[0] == top)
+    claims = [(rank, compiled.rule) for _, rank, compiled, _ in entries
+              if compiled.changes_values]
     return entries, max(claims, key=lambda claim: claim[0]) if claims else None
