@@ -81,6 +81,16 @@ def test_the_agent_learns_a_small_room_quickly():
     assert sum(scores) >= 200
 
 
+def test_the_agent_goes_to_meet_the_pong_ball_and_learns_to_catch_it():
+    # measured (200 steps): seed 1 catches 22, first at step 9; seed 4: 21, first at 19.
+    # Without encounter curiosity seed 1 caught nothing in its first 150 steps.
+    env, agent = prepare(resolve_level("pong"), AgentConfig(), seed=1)
+    result = run(env, agent, 200, seed=1)
+    assert result.first_event_step.get("catch", 999) <= 40
+    assert result.events["catch"] >= 12
+    assert result.events["catch"] > result.events.get("ball missed", 0)
+
+
 def test_knowledge_carries_over_to_a_new_run():
     # measured: after 150 steps of seed 0, seeds 1-3 find food at step 11, 9, 9 (a fresh agent:
     # 14, 22, 22)

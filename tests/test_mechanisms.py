@@ -37,11 +37,13 @@ def seen(belief: Belief, text: str, agent: tuple[int, int], action=None, expecte
 
 
 def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: str,
-                        world_curiosity: bool = False) -> tuple[Predictor, Prediction]:
+                        world_curiosity: bool = False,
+                        encounter_curiosity: bool = False) -> tuple[Predictor, Prediction]:
     codes = belief.codebook.codes
     focus_codes = [codes[g] for g in focus if g in codes]
     predictor = Predictor(rules, codes, belief.padded_width, focus_codes, where=belief.flat,
-                          self_code=codes["x"], world_curiosity=world_curiosity)
+                          self_code=codes["x"], world_curiosity=world_curiosity,
+                          encounter_curiosity=encounter_curiosity)
     anchors = tuple(belief.flat((int(r), int(c)))
                     for r, c in np.argwhere(np.isin(belief.inner, focus_codes)))
     return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
@@ -202,3 +204,50 @@ def test_the_agents_line_is_its_own_cluster():
     for r in knowledge.rules:
         if r.involves("x"):
             assert "v" not in {g for _, _, g in r.conditions}, r.notation()
+
+
+BALL_ROLLS = [(rule("stay", {(0, 0): "c", (-1, 0): " "}, " "), 0.9),
+              (rule("stay", {(0, 0): " ", (1, 0): "c"}, "c"), 0.9),
+              (rule("stay", {(0, 0): "x"}, "x"), 0.9)]
+"""A ball rolls left into free floor; waiting leaves the agent where it is."""
+
+
+def pong_belief(text: str, agent: tuple[int, int]) -> Belief:
+    belief = Belief((3, 6), Codebook())
+    seen(belief, text, agent)
+    return belief
+
+
+def test_the_agent_is_unsure_of_a_ball_about_to_roll_into_it():
+    belief = pong_belief("""
+        oooooo
+        ox c o
+        oooooo""", (1, 1))
+    predictor, start = predictor_and_start(belief, BALL_ROLLS, "xc", encounter_curiosity=True)
+    first = predictor.predict(start.cells, start.anchors, (), "stay")
+    assert first.certainty == 1.0  # the ball rolls on into free floor
+    second = predictor.predict(first.cells, first.anchors, (), "stay")
+    assert second.certainty < 1.0  # now it would roll into the agent: what then?
+    # without encounter curiosity the ball's fate is watched, not planned for
+    predictor, start = predictor_and_start(belief, BALL_ROLLS, "xc")
+    first = predictor.predict(start.cells, start.anchors, (), "stay")
+    second = predictor.predict(first.cells, first.anchors, (), "stay")
+    assert second is None or second.certainty == 1.0
+
+
+def test_a_ball_rolling_into_something_else_leaves_the_agent_sure():
+    belief = pong_belief("""
+        oooooo
+        o  c o
+        oxoooo""", (2, 1))
+    belief.codebook.code("x")
+    predictor, state = predictor_and_start(belief, BALL_ROLLS, "xc", encounter_curiosity=True)
+    certainties = []
+    for _ in range(2):  # on to the wall, past the agent below its path
+        state = predictor.predict(state.cells, state.anchors, (), "stay")
+        certainties.append(state.certainty)
+    assert belief.rows(state.cells)[1] == "oc   o"
+    # what rolling into the wall does is unsure too, but the agent does not stand in it
+    into_wall = predictor.predict(state.cells, state.anchors, (), "stay", explain=True)
+    assert any(score < 1.0 for _, score in into_wall.applied.values())
+    assert certainties + [into_wall.certainty] == [1.0, 1.0, 1.0]
