@@ -94,6 +94,9 @@ THRESHOLD = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
 WORLD_CURIOSITY = typer.Option(
     False, "--world-curiosity/--no-world-curiosity",
     help="Also plan toward uncertain changes the agent does not cause.")
+ENCOUNTER_CURIOSITY = typer.Option(
+    True, "--encounter-curiosity/--no-encounter-curiosity",
+    help="Be curious about the world's changes where the agent stands in their way.")
 SLIPPERY = typer.Option(None, min=0.0, max=1.0,
                         help="Probability that an action is replaced by a random one.")
 ROTATIONS = typer.Option(None, "--rotations/--no-rotations",
@@ -174,6 +177,7 @@ def run_command(
     max_states: int = MAX_STATES,
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
+    encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
     action_independence: Optional[bool] = ACTION_INDEPENDENCE,
@@ -228,6 +232,7 @@ def step_command(
     max_states: int = MAX_STATES,
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
+    encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
     action_independence: Optional[bool] = ACTION_INDEPENDENCE,
