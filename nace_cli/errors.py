@@ -34,3 +34,16 @@ class LevelError(NaceError):
 
 class KnowledgeError(NaceError):
     """A knowledge file that cannot be loaded or written."""
+
+
+class TargetError(NaceError):
+    """A run target (level, level file or ``minigrid:ENV_ID``) that cannot be opened."""
+
+
+class MissingExtraError(NaceError):
+    """An optional dependency that a command needs is not installed."""
+
+    def __init__(self, what: str, extra: str) -> None:
+        super().__init__(f"{what} needs the '{extra}' extra: pip install \"nace[{extra}]\" "
+                         f"(or, in a source checkout, pip install \".[{extra}]\")")
+        self.extra = extra

@@ -68,9 +68,10 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
     top, left = observation.origin
     seen = np.zeros_like(belief.seen_now)
     for r, row in enumerate(observation.window):
-        codes = [codebook.code(glyph) for glyph in row]
-        belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)] = codes
-        seen[top + r, left:left + len(codes)] = True
+        codes = np.array([codebook.code(glyph) for glyph in row], dtype=np.uint8)
+        visible = codes != UNKNOWN  # '.' inside a window: a cell hidden from view (behind a wall)
+        belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)][visible] = codes[visible]
+        seen[top + r, left:left + len(codes)] = visible
     if expected is not None and state_tracking:
         for r, c in foreseen:
             if 0 <= r < belief.height and 0 <= c < belief.width and not seen[r, c]:

@@ -35,7 +35,8 @@ class Observation:
     """What the agent sees after a reset or a step."""
 
     window: tuple[str, ...]
-    """Rows of glyphs inside the view window (clipped at the map's edge)."""
+    """Rows of glyphs inside the view window (clipped at the map's edge); ``.`` marks a cell
+    inside the window that is hidden from view (an egocentric view's occluded cells)."""
     origin: Pos
     """Map coordinates ``(row, col)`` of ``window[0][0]``."""
     agent: Pos
@@ -44,6 +45,11 @@ class Observation:
     episode_end: bool
     events: tuple[str, ...] = ()
     """A narration of the step for logs and people; not part of what the agent learns from."""
+    timesteps: int = 1
+    """Environment timesteps the step took (an adapter may make one action of several)."""
+    payoff: Optional[float] = None
+    """The environment's own reward for the step where it has one besides ``reward`` (MiniGrid's
+    time-discounted reward); what an evaluation records. Not part of what the agent learns from."""
 
     def cells(self) -> Iterator[tuple[Pos, str]]:
         top, left = self.origin

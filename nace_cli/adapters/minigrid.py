@@ -1,0 +1,292 @@
+"""Farama's MiniGrid behind the environment interface: an egocentric 7 x 7 view written into an
+allocentric map, absolute moves made of turns and a step forward, the carried object as the
+inventory, the goal as +1 and lava as -1.
+
+Needs the ``minigrid`` extra (``minigrid`` and ``gymnasium``); both are imported only when an
+environment is opened, so the rest of ``nace`` runs without them.
+
+How things map (``docs/minigrid.md`` has the whole table):
+
+- Cells are glyphs: ``#`` wall, `` `` empty, ``*`` goal, ``~`` lava, ``_`` floor, ``o`` ball,
+  ``x`` box, keys are the lower-case initial of their colour (``y`` a yellow key), locked doors
+  the upper-case one (``Y``), a closed door ``+`` and an open one ``/``; ``@`` is the agent and
+  ``?`` an object type this adapter does not know. Cells inside the view that MiniGrid hides
+  (behind walls and closed doors) are ``.``: not seen.
+- The action ``right`` turns the agent to face east (0, 1 or 2 turns), then, only where it can
+  matter, picks up what lies ahead (hands empty and something to pick up) or toggles the door
+  ahead (a closed door, or a locked one while carrying a key), then steps forward. Every one of
+  those MiniGrid actions is an environment timestep and is counted in ``timesteps``.
+- The values are ``(score, carrying)``: +1 when MiniGrid pays a reward, -1 for stepping into
+  lava; ``carrying`` is 0 for nothing, else ``1 + CARRIED.index(glyph)`` of the object held.
+"""
+
+from __future__ import annotations
+
+import difflib
+from typing import Any, Optional
+
+import numpy as np
+
+from nace_cli.errors import MissingExtraError, TargetError
+from nace_cli.world.env import EnvSpec, Observation
+
+PREFIX = "minigrid:"
+ACTIONS = ("left", "right", "up", "down")
+HEADING = {"right": 0, "down": 1, "left": 2, "up": 3}
+"""MiniGrid's direction numbers: 0 faces east (+x), 1 south (+y), 2 west, 3 north."""
+STEP = ((0, 1), (1, 0), (0, -1), (-1, 0))
+"""``(drow, dcol)`` of a step forward, by direction number."""
+ARROWS = ">v<^"
+
+# MiniGrid's own numbering of actions, object types, colours and door states
+TURN_LEFT, TURN_RIGHT, FORWARD, PICKUP, TOGGLE = 0, 1, 2, 3, 5
+UNSEEN, EMPTY, WALL, FLOOR, DOOR, KEY, BALL, BOX, GOAL, LAVA, AGENT = range(11)
+COLOURS = ("red", "green", "blue", "purple", "yellow", "grey")
+COLOUR_LETTERS = "rgbpye"
+"""One letter per colour, in MiniGrid's colour order (grey is ``e``)."""
+OPEN, CLOSED, LOCKED = 0, 1, 2
+
+AGENT_GLYPH = "@"
+HIDDEN = "."
+UNKNOWN_TYPE = "?"
+PLAIN = {EMPTY: " ", WALL: "#", FLOOR: "_", BALL: "o", BOX: "x", GOAL: "*", LAVA: "~",
+         AGENT: AGENT_GLYPH}
+"""Glyphs of the object types whose colour does not change what they do."""
+CARRIED = COLOUR_LETTERS + "ox"
+"""What can be carried, by glyph: the keys of every colour, a ball, a box."""
+TYPE_NAMES = {EMPTY: "empty", WALL: "wall", FLOOR: "floor", DOOR: "door", KEY: "key",
+              BALL: "ball", BOX: "box", GOAL: "goal", LAVA: "lava"}
+
+
+def glyph_of(kind: int, colour: int, state: int) -> str:
+    """The glyph of one encoded MiniGrid cell ``(type, colour, state)``."""
+    if kind == UNSEEN:
+        return HIDDEN
+    if kind == KEY:
+        return COLOUR_LETTERS[colour] if 0 <= colour < len(COLOUR_LETTERS) else UNKNOWN_TYPE
+    if kind == DOOR:
+        if state == OPEN:
+            return "/"
+        if state == CLOSED:
+            return "+"
+        return COLOUR_LETTERS[colour].upper() if 0 <= colour < len(COLOUR_LETTERS) \
+            else UNKNOWN_TYPE
+    return PLAIN.get(kind, UNKNOWN_TYPE)
+
+
+def legend() -> tuple[tuple[str, str], ...]:
+    """``(glyph, name)`` for every glyph this adapter draws, for people reading rules."""
+    names = [(" ", "empty"), ("#", "wall"), ("*", "goal"), ("~", "lava"), ("_", "floor"),
+             ("o", "ball"), ("x", "box"), ("+", "closed door"), ("/", "open door"),
+             (AGENT_GLYPH, "agent"), (UNKNOWN_TYPE, "unknown object")]
+    for letter, colour in zip(COLOUR_LETTERS, COLOURS):
+        names.append((letter, f"{colour} key"))
+        names.append((letter.upper(), f"locked {colour} door"))
+    return tuple(names)
+
+
+def carried_name(code: int) -> str:
+    """What a ``carrying`` value means, for people."""
+    if code == 0:
+        return "nothing"
+    return dict(legend()).get(CARRIED[code - 1], "something")
+
+
+def _modules():
+    try:
+        import gymnasium
+        import minigrid  # noqa: F401  (importing it registers the environments)
+        from minigrid.minigrid_env import MiniGridEnv
+    except ImportError:
+        raise MissingExtraError("a minigrid: target", "minigrid") from None
+    return gymnasium, MiniGridEnv
+
+
+def environment_ids() -> list[str]:
+    """The registered MiniGrid environment ids."""
+    gymnasium, _ = _modules()
+    return sorted(env_id for env_id, entry in gymnasium.registry.items()
+                  if str(entry.entry_point).startswith("minigrid."))
+
+
+class MiniGridWorld:
+    """One MiniGrid environment, as the NACE agent sees it."""
+
+    def __init__(self, env_id: str, slippery: Optional[float] = None) -> None:
+        gymnasium, minigrid_env = _modules()
+        known = environment_ids()
+        if env_id not in known:
+            near = difflib.get_close_matches(env_id, known, n=3)
+            hint = f"; did you mean {', '.join(near)}?" if near else \
+                " (ids look like MiniGrid-Empty-8x8-v0)"
+            raise TargetError(f"no MiniGrid environment '{env_id}'{hint}")
+        try:
+            self.env = gymnasium.make(env_id, disable_env_checker=True)
+        except Exception as error:  # a registered id whose constructor fails (missing arguments)
+            raise TargetError(f"cannot make MiniGrid environment '{env_id}': {error}") from None
+        self.core = self.env.unwrapped  # wrappers no longer pass attributes through
+        if not isinstance(self.core, minigrid_env):
+            raise TargetError(f"'{env_id}' is not a MiniGrid grid world")
+        self.env_id = env_id
+        self.slippery = float(slippery or 0.0)
+        self.rng = np.random.default_rng(0)
+        self.spec = EnvSpec(
+            name=env_id, actions=ACTIONS, value_names=("score", "carrying"),
+            map_shape=(int(self.core.height), int(self.core.width)),
+            view=(int(self.core.agent_view_size) - 1,) * 2,
+            symmetric=True, action_independent=True, objective=None, glyph_names=legend())
+        self.score = 0
+        self.steps = 0
+        """MiniGrid timesteps in this episode."""
+        self.done = True
+        self._image: Any = None
+
+    # --- the environment interface ---
+    def reset(self, seed: Optional[int] = None) -> Observation:
+        """A new episode; a seed restarts MiniGrid's generator (and the slip generator)."""
+        if seed is not None:
+            self.rng = np.random.default_rng([seed, 2])
+            observed, _ = self.env.reset(seed=int(seed))
+        else:
+            observed, _ = self.env.reset()
+        self._image = observed["image"]
+        self.score = 0
+        self.steps = 0
+        self.done = False
+        return self._observe(None, 0, 0.0, (), 0)
+
+    def step(self, action: str) -> Observation:
+        if self.done:
+            raise RuntimeError("the episode has ended; call reset() first")
+        if action not in HEADING:
+            raise ValueError(f"action {action!r} is not one of {ACTIONS}")
+        if self.slippery and self.rng.random() < self.slippery:
+            action = ACTIONS[int(self.rng.integers(len(ACTIONS)))]
+        core = self.core
+        before = self.agent_cell()
+        payoff, timesteps, events = 0.0, 0, []
+        terminated = truncated = False
+
+        def act(minigrid_action: int) -> None:
+            nonlocal payoff, timesteps, terminated, truncated
+            observed, reward, terminated, truncated, _ = self.env.step(minigrid_action)
+            self._image = observed["image"]
+            payoff += float(reward)
+            timesteps += 1
+
+        quarter_turns = (HEADING[action] - int(core.agent_dir)) % 4  # clockwise
+        turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
+        for turn in turns:
+            act(turn)
+            if terminated or truncated:
+                break
+        if not (terminated or truncated):
+            ahead = self._ahead()
+            carrying = core.carrying is not None
+            if ahead[0] in (KEY, BALL, BOX) and not carrying:
+                act(PICKUP)
+                if core.carrying is not None:
+                    events.append(f"picked up {carried_name(self._carrying())}")
+            elif ahead[0] == DOOR and (ahead[2] == CLOSED or (ahead[2] == LOCKED and carrying)):
+                act(TOGGLE)
+                if self._ahead()[2] == OPEN:
+                    events.append(f"opened the {COLOURS[ahead[1]]} door")
+        if not (terminated or truncated):
+            act(FORWARD)
+        reward = 0
+        if payoff > 0:
+            reward = 1
+            events.append("goal reached")
+        elif terminated and self._under_agent() == LAVA:
+            reward = -1
+            events.append("fell into lava")
+        if truncated and not terminated:
+            events.append("time out")
+        self.score += reward
+        self.steps += timesteps
+        self.done = bool(terminated or truncated)
+        return self._observe(before, reward, payoff, tuple(events), timesteps)
+
+    # --- inside ---
+    def agent_cell(self) -> tuple[int, int]:
+        """The agent's map cell ``(row, col)``, as plain ints."""
+        x, y = self.core.agent_pos
+        return int(y), int(x)
+
+    def _carrying(self) -> int:
+        held = self.core.carrying
+        if held is None:
+            return 0
+        glyph = glyph_of(*(int(v) for v in held.encode()))
+        return CARRIED.index(glyph) + 1 if glyph in CARRIED else len(CARRIED) + 1
+
+    def _ahead(self) -> tuple[int, int, int]:
+        """The encoded cell right in front of the agent, as its own view shows it."""
+        size = self._image.shape[0]
+        kind, colour, state = self._image[size // 2, size - 2]
+        return int(kind), int(colour), int(state)
+
+    def _under_agent(self) -> int:
+        x, y = self.core.agent_pos
+        cell = self.core.grid.get(int(x), int(y))
+        return EMPTY if cell is None else int(cell.encode()[0])
+
+    def view_cells(self) -> dict[tuple[int, int], str]:
+        """What the agent sees now: map cell ``(row, col)`` to glyph, for every cell of the
+        egocentric view inside the grid and not hidden; the agent's own cell is ``@``."""
+        image = self._image
+        size = image.shape[0]
+        row, col = self.agent_cell()
+        forward = STEP[int(self.core.agent_dir)]
+        rightward = (forward[1], -forward[0])  # a quarter turn clockwise of forward
+        height, width = self.spec.map_shape
+        cells = {}
+        for i in range(size):          # across the view, left to right as the agent faces
+            side = i - size // 2
+            for j in range(size):      # from the far row (0) to the agent's row (size - 1)
+                ahead = size - 1 - j
+                r = row + forward[0] * ahead + rightward[0] * side
+                c = col + forward[1] * ahead + rightward[1] * side
+                if not (0 <= r < height and 0 <= c < width):
+                    continue
+                glyph = glyph_of(*(int(v) for v in image[i, j]))
+                if glyph != HIDDEN:
+                    cells[(r, c)] = glyph
+        cells[(row, col)] = AGENT_GLYPH
+        return cells
+
+    def _observe(self, before: Optional[tuple[int, int]], reward: int, payoff: float,
+                 events: tuple[str, ...], timesteps: int) -> Observation:
+        cells = self.view_cells()
+        agent = self.agent_cell()
+        if before is not None and before != agent:
+            # the view never shows the cell behind the agent: the one it just left is reported
+            # as it is now (as the agent saw it before stepping on it), or the agent's map
+            # would keep a copy of the agent there
+            cell = self.core.grid.get(before[1], before[0])
+            cells[before] = " " if cell is None else glyph_of(*(int(v) for v in cell.encode()))
+        rows = [r for r, _ in cells]
+        cols = [c for _, c in cells]
+        top, left = min(rows), min(cols)
+        grid = [[HIDDEN] * (max(cols) - left + 1) for _ in range(max(rows) - top + 1)]
+        for (r, c), glyph in cells.items():
+            grid[r - top][c - left] = glyph
+        return Observation(window=tuple("".join(line) for line in grid), origin=(top, left),
+                           agent=agent, values=(self.score, self._carrying()), reward=reward,
+                           episode_end=self.done, events=events, timesteps=timesteps,
+                           payoff=payoff)
+
+    def full_grid(self) -> list[str]:
+        """The whole grid as glyph rows, without the agent: the truth, for tests and people."""
+        encoded = self.core.grid.encode()  # indexed [x, y]
+        return ["".join(glyph_of(*(int(v) for v in encoded[x, y]))
+                        for x in range(encoded.shape[0]))
+                for y in range(encoded.shape[1])]
+
+    def render_rows(self) -> list[str]:
+        """The whole grid, the agent drawn as an arrow the way it faces: for people watching,
+        never for the agent."""
+        rows = [list(line) for line in self.full_grid()]
+        r, c = self.agent_cell()
+        rows[r][c] = ARROWS[int(self.core.agent_dir)]
+        return ["".join(line) for line in rows]

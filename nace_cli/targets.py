@@ -1,0 +1,42 @@
+"""What a command runs on: a shipped level, a level file, or ``minigrid:ENV_ID``, opened as an
+environment the agent can use, in one place for every command."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from nace_cli.world.env import Environment
+from nace_cli.world.level import Level, resolve_level
+from nace_cli.world.simulator import GridWorld
+
+MINIGRID_PREFIX = "minigrid:"
+TARGET_HELP = ("A level file, the name of a shipped level (see `nace levels`), or "
+               "minigrid:ENV_ID (e.g. minigrid:MiniGrid-DoorKey-8x8-v0; needs the minigrid extra).")
+
+
+@dataclass(frozen=True)
+class Target:
+    """An opened target: the environment, and the name its knowledge files are keyed by."""
+
+    env: Environment
+    name: str
+    """The level's name, or the MiniGrid environment id."""
+    level: Optional[Level] = None
+    """The level, for targets that are levels."""
+
+
+def is_minigrid(text: str) -> bool:
+    return text.startswith(MINIGRID_PREFIX)
+
+
+def open_target(text: str, slippery: Optional[float] = None) -> Target:
+    """Open ``text`` as an environment; a bad target is a one-line :class:`NaceError`."""
+    if is_minigrid(text):
+        from nace_cli.adapters.minigrid import MiniGridWorld  # needs the minigrid extra
+
+        env_id = text[len(MINIGRID_PREFIX):].strip()
+        env = MiniGridWorld(env_id, slippery=slippery)
+        return Target(env, env.spec.name)
+    level = resolve_level(text)
+    return Target(GridWorld(level, slippery=slippery), level.name, level)
