@@ -18,9 +18,13 @@ from rich.table import Table
 
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
-from nace_cli.errors import NaceError
+from nace_cli.errors import MissingExtraError, NaceError
+from nace_cli.evaluation import EvalSettings, evaluate, learning_curve, read_csv, summarise, \
+    write_csv
+from nace_cli.plotting import save_png, text_chart
 from nace_cli.run_view import RunSnapshot, plain_frame, run_frame, summary_table
-from nace_cli.runner import StepReport, prepare, run, summary
+from nace_cli.runner import StepReport, run, summary
+from nace_cli.targets import TARGET_HELP, new_agent, open_target
 from nace_cli.world.level import resolve_level, shipped_level_names
 
 app = typer.Typer(
@@ -82,7 +86,7 @@ def play_command(
 @app.command("run")
 @reports_errors
 def run_command(
-    level: str = typer.Argument(..., help=LEVEL_HELP),
+    level: str = typer.Argument(..., help=TARGET_HELP),
     steps: int = typer.Option(300, min=1, help="Steps to run."),
     seed: int = typer.Option(0, help="Seed of the world and the agent: same seed, same run."),
     headless: bool = typer.Option(False, "--headless",
@@ -132,12 +136,12 @@ def run_command(
                          rotations=rotations, action_independence=action_independence,
                          spatial_equivariance=spatial_equivariance,
                          attentional_bias=attentional_bias, state_tracking=state_tracking)
-    loaded_level = resolve_level(level)
-    saved = knowledge_file.load(load, loaded_level.name) if load else None
-    target = None if no_save else (save or load or knowledge_file.default_path(loaded_level.name))
+    opened = open_target(level, slippery)
+    saved = knowledge_file.load(load, opened.name) if load else None
+    target = None if no_save else (save or load or knowledge_file.default_path(opened.name))
     if target is not None and target != load:
-        knowledge_file.check_writable(target, loaded_level.name)
-    env, agent = prepare(loaded_level, config, seed, slippery, saved)
+        knowledge_file.check_writable(target, opened.name)
+    env, agent = opened.env, new_agent(opened, config, seed, saved)
     console = Console(stderr=json_output)
     if headless and not json_output:
         result = _with_progress(console, env, agent, steps, seed)
@@ -149,7 +153,7 @@ def run_command(
     figures = summary(result, agent)
     if target is not None:
         earlier = saved.steps if saved else 0
-        knowledge_file.save(knowledge_file.snapshot(loaded_level.name, agent.knowledge,
+        knowledge_file.save(knowledge_file.snapshot(opened.name, agent.knowledge,
                                                     agent.focus, config, earlier + result.steps),
                             target)
         figures["knowledge"] = str(target)
@@ -244,6 +248,115 @@ def rules_command(
             typer.echo(f"\n## ^{current}")
         typer.echo(f"{rule.notation()} ({evidence.frequency:.2f}, {evidence.confidence:.2f}) "
                    f"w+={evidence.positive} w-={evidence.negative}")
+
+@app.command("eval")
+@reports_errors
+def eval_command(
+    target: str = typer.Argument(..., help=TARGET_HELP),
+    timesteps: int = typer.Option(1000, min=1, help="Environment timesteps per run."),
+    runs: int = typer.Option(10, min=1, help="Independent runs, each from no knowledge."),
+    seed: int = typer.Option(1, help="Seed of the first run; run k uses SEED + k - 1."),
+    jobs: int = typer.Option(1, min=1, help="Runs at a time, in separate processes; the "
+                                            "numbers do not depend on it."),
+    out: Optional[Path] = typer.Option(None, help="Write one CSV row per episode here."),
+    horizon: int = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched."),
+    queue_bound: int = typer.Option(AgentConfig.queue_bound, min=1,
+                                    help="Most states waiting in the planner's queue."),
+    max_states: int = typer.Option(AgentConfig.max_states, min=1,
+                                   help="Most predicted states one search visits."),
+    threshold: float = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
+                                    help="Truth expectation a rule needs to be used."),
+    slippery: Optional[float] = typer.Option(
+        None, min=0.0, max=1.0, help="Probability that an action is replaced by a random one."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object: the summary."),
+) -> None:
+    """Measure the agent the paper's way: RUNS runs from no knowledge, TIMESTEPS environment
+    timesteps each (every MiniGrid turn, toggle and pick-up is one).
+
+    The summary gives the mean and standard deviation over runs of the mean episode reward in
+    the second half of the budget, the timesteps to the first success, the episodes finished
+    and the wall time. An episode's reward is MiniGrid's own, or a level's reward sum.
+    """
+    config = AgentConfig(horizon=horizon, queue_bound=queue_bound, max_states=max_states,
+                         threshold=threshold)
+    settings = EvalSettings(target, timesteps, runs, seed, config, slippery)
+    if out is not None and out.is_dir():
+        raise NaceError("is a directory, not a CSV file", out)
+    console = Console(stderr=True)
+    started = time.perf_counter()
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TextColumn("runs {task.fields[runs]}/%d" % runs), TimeElapsedColumn(),
+                  console=console, transient=True, disable=json_output) as progress:
+        task = progress.add_task(target, total=runs * timesteps, runs=0)
+        done = {run: 0 for run in range(1, runs + 1)}
+
+        def advance(run: int, timesteps_done: int) -> None:
+            done[run] = timesteps_done
+            progress.update(task, completed=sum(done.values()),
+                            runs=sum(1 for d in done.values() if d >= timesteps))
+        outcomes = evaluate(settings, jobs=jobs, on_progress=advance)
+    result = summarise(settings, outcomes, time.perf_counter() - started)
+    if out is not None:
+        write_csv(outcomes, out)
+    if json_output:
+        typer.echo(json.dumps({
+            "target": result.target, "runs": result.runs, "timesteps": result.timesteps,
+            "seed": seed, "mean": round(result.mean, 4), "std": round(result.std, 4),
+            "per_run": [round(f, 4) for f in result.per_run],
+            "first_success": None if result.first_success is None
+            else round(result.first_success, 1),
+            "successes": result.successes, "episodes": result.episodes,
+            "seconds": round(result.seconds, 2), "csv": None if out is None else str(out)}))
+        return
+    Console().print(eval_table(result, str(out) if out else None))
+
+
+def eval_table(result, csv_path: Optional[str]) -> Table:
+    table = Table(title=f"{result.target}: {result.runs} runs x {result.timesteps} timesteps",
+                  title_justify="left", show_header=False)
+    table.add_column("figure", style="bold")
+    table.add_column("value")
+    table.add_row("reward, 2nd half", f"{result.mean:.3f} +- {result.std:.3f} (mean +- std "
+                                      f"over runs)")
+    table.add_row("per run", " ".join(f"{f:.3f}" for f in result.per_run))
+    first = "never" if result.first_success is None else \
+        f"{result.first_success:.0f} timesteps ({result.successes} of {result.runs} runs)"
+    table.add_row("first success", first)
+    table.add_row("episodes finished", f"{result.episodes:.1f} per run")
+    table.add_row("wall time", f"{result.seconds:.1f} s")
+    if csv_path:
+        table.add_row("episodes written to", csv_path)
+    return table
+
+
+@app.command("plot")
+@reports_errors
+def plot_command(
+    files: list[Path] = typer.Argument(..., help="Evaluation CSV files (from `nace eval --out`)."),
+    out: Optional[Path] = typer.Option(
+        None, help="Save the curves as an image (needs the plot extra); without it, or "
+                   "without matplotlib, a chart is drawn in the terminal."),
+    bucket: int = typer.Option(100, min=1, help="Timesteps per point of a curve."),
+) -> None:
+    """Learning curves: mean episode reward per BUCKET timesteps over the runs of each file,
+    with its spread (one standard deviation), one line per file."""
+    curves = {}
+    for path in files:
+        label = path.stem
+        while label in curves:
+            label += "'"
+        curves[label] = learning_curve(read_csv(path), bucket)
+    if out is not None:
+        try:
+            save_png(curves, out)
+        except MissingExtraError as error:
+            typer.echo(f"nace: note: {error}; drawing the chart here instead", err=True)
+        else:
+            typer.echo(f"curves saved to {out}")
+            return
+    for line in text_chart(curves):
+        typer.echo(line)
 
 
 def main() -> None:

@@ -6,6 +6,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.knowledge_file import SavedKnowledge
 from nace_cli.world.env import Environment
 from nace_cli.world.level import Level, resolve_level
 from nace_cli.world.simulator import GridWorld
@@ -40,3 +43,12 @@ def open_target(text: str, slippery: Optional[float] = None) -> Target:
         return Target(env, env.spec.name)
     level = resolve_level(text)
     return Target(GridWorld(level, slippery=slippery), level.name, level)
+
+
+def new_agent(target: Target, config: AgentConfig, seed: int,
+              saved: Optional[SavedKnowledge] = None) -> NaceAgent:
+    """The agent of one run on ``target``, from no knowledge or from ``saved``; ``seed`` fixes
+    its choices (the environment's seed is given at its first reset)."""
+    return NaceAgent(target.env.spec, config, seed=seed,
+                     knowledge=saved.knowledge if saved else None,
+                     focus=saved.focus if saved else None)
