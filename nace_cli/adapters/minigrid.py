@@ -207,6 +207,12 @@ class MiniGridWorld:
         self.done = bool(terminated or truncated)
         return self._observe(before, reward, payoff, tuple(events), timesteps)
 
+    def look(self) -> Observation:
+        """What the agent sees of MiniGrid's present state, without acting (for a state that
+        was set from outside, as tests do)."""
+        self._image = self.core.gen_obs()["image"]
+        return self._observe(None, 0, 0.0, (), 0)
+
     # --- inside ---
     def agent_cell(self) -> tuple[int, int]:
         """The agent's map cell ``(row, col)``, as plain ints."""

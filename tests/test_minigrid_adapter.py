@@ -1,0 +1,228 @@
+"""The MiniGrid adapter: the egocentric view projected into the map (checked against MiniGrid's
+fully observable grid), the inventory, the timesteps every action costs, episode ends."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("minigrid")
+pytest.importorskip("gymnasium")
+
+from minigrid.wrappers import FullyObsWrapper  # noqa: E402
+
+from nace_cli.adapters.minigrid import (  # noqa: E402
+    AGENT_GLYPH, CARRIED, HEADING, MiniGridWorld, glyph_of)
+from nace_cli.agent.agent import NaceAgent  # noqa: E402
+from nace_cli.agent.config import AgentConfig  # noqa: E402
+from nace_cli.errors import TargetError  # noqa: E402
+from nace_cli.evaluation import EvalSettings, evaluate_run, run_figure  # noqa: E402
+
+AGENT_TYPE = 10
+
+
+def full_truth(world: MiniGridWorld) -> list[str]:
+    """MiniGrid's fully observable grid as glyph rows, the agent as '@'."""
+    image = FullyObsWrapper(world.env).observation({})["image"]  # indexed [x, y]
+    return ["".join(AGENT_GLYPH if image[x, y, 0] == AGENT_TYPE else
+                    glyph_of(*(int(v) for v in image[x, y])) for x in range(image.shape[0]))
+            for y in range(image.shape[1])]
+
+
+def place(world: MiniGridWorld, row: int, col: int, heading: str):
+    world.core.agent_pos = (col, row)
+    world.core.agent_dir = HEADING[heading]
+    return world.look()
+
+
+def find(world: MiniGridWorld, glyph: str) -> tuple[int, int]:
+    for r, line in enumerate(world.full_grid()):
+        if glyph in line:
+            return r, line.index(glyph)
+    raise AssertionError(f"no {glyph!r} in the grid")
+
+
+@pytest.mark.parametrize("heading", ["right", "down", "left", "up"])
+def test_the_view_lands_on_the_map_where_the_full_grid_has_it(heading):
+    world = MiniGridWorld("MiniGrid-DoorKey-8x8-v0")
+    world.reset(3)
+    truth = full_truth(world)
+    # stand in the middle of the left room, so that the view reaches walls, key and door
+    row, col = next((r, c) for r in range(2, 6) for c in range(2, 4) if truth[r][c] == " ")
+    observation = place(world, row, col, heading)
+    truth = full_truth(world)
+    top, left = observation.origin
+    seen = {(top + r, left + c): glyph for r, line in enumerate(observation.window)
+            for c, glyph in enumerate(line) if glyph != "."}
+    assert seen[(row, col)] == AGENT_GLYPH and observation.agent == (row, col)
+    for (r, c), glyph in seen.items():
+        assert truth[r][c] == glyph, (heading, (r, c))
+    # exactly the cells MiniGrid itself counts as visible, found by its own world-to-view map
+    _, visible = world.core.gen_obs_grid()
+    expected = set()
+    for r in range(len(truth)):
+        for c in range(len(truth[0])):
+            view = world.core.relative_coords(c, r)
+            if view is not None and visible[view[0], view[1]]:
+                expected.add((r, c))
+    assert set(seen) == expected
+    ahead = {"right": (0, 6), "down": (6, 0), "left": (0, -6), "up": (-6, 0)}[heading]
+    behind = (row - ahead[0] // 6, col - ahead[1] // 6)
+    assert behind not in seen  # the egocentric view never shows what is behind the agent
+
+
+def test_hidden_cells_are_not_seen_and_the_map_keeps_them_unknown():
+    world = MiniGridWorld("MiniGrid-DoorKey-8x8-v0")
+    world.reset(3)
+    door = find(world, "Y")
+    observation = place(world, door[0], door[1] - 1, "right")  # facing the locked door
+    top, left = observation.origin
+    seen = {(top + r, left + c) for r, line in enumerate(observation.window)
+            for c, glyph in enumerate(line) if glyph != "."}
+    assert observation.window[door[0] - top][door[1] - left] == "Y"
+    assert (door[0], door[1] + 1) not in seen  # the other room, behind the door
+    assert world.full_grid()[door[0]][door[1] + 1] == " "
+    agent = NaceAgent(world.spec, AgentConfig(), seed=0)
+    agent.start(observation)
+    assert agent.belief.rows()[door[0]][door[1] + 1] == "."
+
+
+def test_moving_costs_one_timestep_per_turn_and_one_for_the_step():
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0")
+    world.reset(0)
+    place(world, 3, 3, "right")
+    costs = []
+    for action in ("right", "down", "up", "left", "left"):
+        observation = world.step(action)
+        costs.append(observation.timesteps)
+        assert observation.payoff == 0.0 and not observation.episode_end
+    assert costs == [1, 2, 3, 2, 1]  # no turn, a quarter, a half, a quarter, none
+    assert world.core.step_count == sum(costs) == world.steps
+    assert world.agent_cell() == (3, 2)
+
+
+def test_walking_into_a_wall_turns_and_bumps():
+    world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
+    world.reset(0)
+    place(world, 1, 1, "right")
+    observation = world.step("up")
+    assert observation.timesteps == 2 and observation.agent == (1, 1)
+    assert world.core.agent_dir == HEADING["up"]
+
+
+def test_the_key_becomes_the_inventory_and_opens_the_door_of_its_colour():
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0")
+    world.reset(1)
+    key = find(world, "y")
+    door = find(world, "Y")
+    # stand above the key (inside the left room), facing right, then walk down into it
+    assert world.full_grid()[key[0] - 1][key[1]] == " "
+    before = place(world, key[0] - 1, key[1], "right")
+    assert before.values == (0, 0)
+    observation = world.step("down")
+    assert observation.timesteps == 3  # turn, pick up, step forward
+    assert observation.values == (0, 1 + CARRIED.index("y"))
+    assert all(isinstance(v, int) and not hasattr(v, "dtype") for v in observation.values)
+    assert observation.agent == key and world.full_grid()[key[0]][key[1]] == " "
+    assert "picked up yellow key" in observation.events
+    # stand left of the door facing it: a toggle with the key opens it, and the agent walks in
+    place(world, door[0], door[1] - 1, "right")
+    observation = world.step("right")
+    assert observation.timesteps == 2  # toggle, step forward
+    assert observation.agent == door
+    assert "opened the yellow door" in observation.events
+    assert world.full_grid()[door[0]][door[1]] == "/"
+    assert observation.values[1] == 1 + CARRIED.index("y")  # MiniGrid keeps the key
+    observation = world.step("right")  # leaving the door: the cell left behind is reported
+    top, left = observation.origin
+    assert observation.window[door[0] - top][door[1] - left] == "/"
+
+
+def test_a_locked_door_without_the_key_is_not_toggled():
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0")
+    world.reset(1)
+    door = find(world, "Y")
+    place(world, door[0], door[1] - 1, "right")
+    observation = world.step("right")
+    assert observation.timesteps == 1 and observation.agent == (door[0], door[1] - 1)
+    assert world.full_grid()[door[0]][door[1]] == "Y"
+
+
+def test_the_goal_ends_the_episode_with_minigrid_reward_and_a_reset_starts_over():
+    world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
+    start = world.reset(0)
+    assert start.timesteps == 0 and start.agent == (1, 1) and start.values == (0, 0)
+    total = 0
+    observation = start
+    for action in ("right", "right", "down", "down"):
+        observation = world.step(action)
+        total += observation.timesteps
+    assert observation.episode_end and observation.reward == 1
+    assert observation.values[0] == 1 and "goal reached" in observation.events
+    assert total == 5
+    assert observation.payoff == pytest.approx(1 - 0.9 * 5 / world.core.max_steps)
+    with pytest.raises(RuntimeError):
+        world.step("up")
+    again = world.reset()
+    assert again.agent == (1, 1) and again.values == (0, 0) and not again.episode_end
+
+
+def test_lava_costs_a_point_and_ends_the_episode():
+    world = MiniGridWorld("MiniGrid-LavaGapS5-v0")
+    world.reset(0)
+    lava = find(world, "~")
+    place(world, lava[0], lava[1] - 1, "right")
+    observation = world.step("right")
+    assert observation.reward == -1 and observation.values[0] == -1
+    assert observation.episode_end and observation.payoff == 0.0
+    assert "fell into lava" in observation.events
+
+
+def test_running_out_of_time_ends_the_episode_as_a_time_out():
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0")
+    world.reset(0)
+    world.core.max_steps = 3
+    assert not world.step("down").episode_end  # turn, step
+    observation = world.step("down")
+    assert observation.episode_end and observation.reward == 0
+    assert "time out" in observation.events and "goal reached" not in observation.events
+
+
+def test_an_episode_boundary_clears_the_map_and_keeps_the_rules():
+    world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
+    agent = NaceAgent(world.spec, AgentConfig(), seed=0)
+    agent.start(world.reset(0))
+    for action in ("right", "right", "down", "down"):
+        agent.decide()
+        agent.learn(world.step(action))
+    rules = dict(agent.knowledge.rules)
+    assert rules
+    start = world.reset()
+    agent.start(start)
+    assert agent.knowledge.rules.keys() == rules.keys()
+    top, left = start.origin
+    for r, line in enumerate(agent.belief.rows()):
+        for c, glyph in enumerate(line):
+            inside = 0 <= r - top < len(start.window) and 0 <= c - left < len(start.window[0])
+            assert glyph == (start.window[r - top][c - left] if inside else ".")
+
+
+def test_unknown_object_types_and_colours_get_a_fallback_glyph():
+    assert glyph_of(42, 0, 0) == "?"
+    assert glyph_of(5, 17, 0) == "?"  # a key of a colour MiniGrid does not have
+    assert glyph_of(4, 4, 2) == "Y" and glyph_of(4, 4, 1) == "+" and glyph_of(4, 4, 0) == "/"
+    assert glyph_of(0, 0, 0) == "."
+
+
+def test_an_unknown_environment_id_names_close_ones():
+    with pytest.raises(TargetError, match="MiniGrid-Empty-8x8-v0"):
+        MiniGridWorld("MiniGrid-Emty-8x8-v0")
+
+
+def test_the_agent_learns_doorkey_within_a_few_hundred_timesteps():
+    settings = EvalSettings("minigrid:MiniGrid-DoorKey-5x5-v0", timesteps=300, runs=1, seed=2)
+    outcome = evaluate_run(settings, 1)
+    assert outcome.first_success is not None and outcome.first_success < 100
+    assert sum(e.finished for e in outcome.episodes) >= 8
+    assert run_figure(outcome) > 0.9
+    late = [e for e in outcome.episodes if e.finished and e.timestep > 150]
+    assert all(e.reward > 0.85 for e in late)
