@@ -11,7 +11,8 @@ How things map (``docs/minigrid.md`` has the whole table):
   ``x`` box, keys are the lower-case initial of their colour (``y`` a yellow key), locked doors
   the upper-case one (``Y``), a closed door ``+`` and an open one ``/``; ``@`` is the agent and
   ``?`` an object type this adapter does not know. Cells inside the view that MiniGrid hides
-  (behind walls and closed doors) are ``.``: not seen.
+  (behind walls and closed doors) are ``.``: not seen. After a step, the cell behind the agent
+  (the one it just left, or one it saw a moment ago) is reported too.
 - The action ``right`` turns the agent to face east (0, 1 or 2 turns), then, only where it can
   matter, picks up what lies ahead (hands empty and something to pick up) or toggles the door
   ahead (a closed door, or a locked one while carrying a key), then steps forward. Every one of
@@ -153,7 +154,7 @@ class MiniGridWorld:
         self.score = 0
         self.steps = 0
         self.done = False
-        return self._observe(None, 0, 0.0, (), 0)
+        return self._observe(False, 0, 0.0, (), 0)
 
     def step(self, action: str) -> Observation:
         if self.done:
@@ -163,7 +164,6 @@ class MiniGridWorld:
         if self.slippery and self.rng.random() < self.slippery:
             action = ACTIONS[int(self.rng.integers(len(ACTIONS)))]
         core = self.core
-        before = self.agent_cell()
         payoff, timesteps, events = 0.0, 0, []
         terminated = truncated = False
 
@@ -205,13 +205,13 @@ class MiniGridWorld:
         self.score += reward
         self.steps += timesteps
         self.done = bool(terminated or truncated)
-        return self._observe(before, reward, payoff, tuple(events), timesteps)
+        return self._observe(True, reward, payoff, tuple(events), timesteps)
 
     def look(self) -> Observation:
         """What the agent sees of MiniGrid's present state, without acting (for a state that
         was set from outside, as tests do)."""
         self._image = self.core.gen_obs()["image"]
-        return self._observe(None, 0, 0.0, (), 0)
+        return self._observe(False, 0, 0.0, (), 0)
 
     # --- inside ---
     def agent_cell(self) -> tuple[int, int]:
@@ -261,16 +261,22 @@ class MiniGridWorld:
         cells[(row, col)] = AGENT_GLYPH
         return cells
 
-    def _observe(self, before: Optional[tuple[int, int]], reward: int, payoff: float,
-                 events: tuple[str, ...], timesteps: int) -> Observation:
+    def _observe(self, stepped: bool, reward: int, payoff: float, events: tuple[str, ...],
+                 timesteps: int) -> Observation:
         cells = self.view_cells()
         agent = self.agent_cell()
-        if before is not None and before != agent:
-            # the view never shows the cell behind the agent: the one it just left is reported
-            # as it is now (as the agent saw it before stepping on it), or the agent's map
-            # would keep a copy of the agent there
-            cell = self.core.grid.get(before[1], before[0])
-            cells[before] = " " if cell is None else glyph_of(*(int(v) for v in cell.encode()))
+        if stepped:
+            # the view never shows the cell behind the agent, which after a step is the one it
+            # just left, or, when it did not move, one it saw a moment ago: it is reported, or
+            # the agent's map would keep a copy of the agent where it stood, and a turn about
+            # would step into a cell it could not compare with the step before
+            forward = STEP[int(self.core.agent_dir)]
+            behind = (agent[0] - forward[0], agent[1] - forward[1])
+            height, width = self.spec.map_shape
+            if 0 <= behind[0] < height and 0 <= behind[1] < width:
+                cell = self.core.grid.get(behind[1], behind[0])
+                cells[behind] = " " if cell is None else \
+                    glyph_of(*(int(v) for v in cell.encode()))
         rows = [r for r, _ in cells]
         cols = [c for _, c in cells]
         top, left = min(rows), min(cols)
