@@ -234,3 +234,34 @@ def test_read_csv_reads_what_eval_writes(tmp_path):
     episodes = [Episode(1, 5, 30, 1, 30, 0.73), Episode(1, 5, 50, 2, 20, 0.0, finished=False)]
     write_csv([RunOutcome(1, 5, 50, episodes)], tmp_path / "r.csv")
     assert read_csv(tmp_path / "r.csv") == episodes
+
+
+# --- nace run on MiniGrid -----------------------------------------------------------------
+
+
+@needs_minigrid
+def test_run_on_minigrid_saves_knowledge_keyed_by_the_env_id(nace, tmp_path):
+    result = nace("run", EMPTY, "--steps", "40", "--seed", "1", "--json")
+    assert result.exit_code == 0, result.output
+    figures = json.loads(result.stdout)
+    assert figures["level"] == "MiniGrid-Empty-5x5-v0" and figures["score"] >= 2
+    assert figures["inventory"] == {"carrying": 0}
+    assert "goal reached" in figures["events"]
+    saved = tmp_path / ".nace" / "MiniGrid-Empty-5x5-v0.json"
+    assert saved.is_file()
+    again = nace("run", EMPTY, "--steps", "10", "--load", saved, "--json")
+    assert again.exit_code == 0, again.output
+    # knowledge of a MiniGrid world is not knowledge of a level, and the other way round
+    assert_one_line_error(nace("run", "food", "--load", saved), "MiniGrid-Empty-5x5-v0")
+
+
+@needs_minigrid
+def test_one_seed_fixes_a_slippery_minigrid_run(nace):
+    outputs = [nace("eval", EMPTY, "--timesteps", "150", "--runs", "1", "--seed", "2",
+                    "--slippery", "0.2", "--json") for _ in range(2)]
+    assert all(o.exit_code == 0 for o in outputs), outputs[0].output
+    first, second = (json.loads(o.stdout) for o in outputs)
+    assert first["per_run"] == second["per_run"] and first["episodes"] == second["episodes"]
+    steady = json.loads(nace("eval", EMPTY, "--timesteps", "150", "--runs", "1", "--seed", "2",
+                             "--json").stdout)
+    assert (steady["per_run"], steady["episodes"]) != (first["per_run"], first["episodes"])
