@@ -31,7 +31,6 @@ import numpy as np
 from nace_cli.errors import MissingExtraError, TargetError
 from nace_cli.world.env import EnvSpec, Observation
 
-PREFIX = "minigrid:"
 ACTIONS = ("left", "right", "up", "down")
 HEADING = {"right": 0, "down": 1, "left": 2, "up": 3}
 """MiniGrid's direction numbers: 0 faces east (+x), 1 south (+y), 2 west, 3 north."""
@@ -55,8 +54,6 @@ PLAIN = {EMPTY: " ", WALL: "#", FLOOR: "_", BALL: "o", BOX: "x", GOAL: "*", LAVA
 """Glyphs of the object types whose colour does not change what they do."""
 CARRIED = COLOUR_LETTERS + "ox"
 """What can be carried, by glyph: the keys of every colour, a ball, a box."""
-TYPE_NAMES = {EMPTY: "empty", WALL: "wall", FLOOR: "floor", DOOR: "door", KEY: "key",
-              BALL: "ball", BOX: "box", GOAL: "goal", LAVA: "lava"}
 
 
 def glyph_of(kind: int, colour: int, state: int) -> str:
