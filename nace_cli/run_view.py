@@ -166,7 +166,7 @@ def legend_line(snapshot: RunSnapshot) -> Text:
         set("".join(snapshot.predicted))
     text = Text(no_wrap=True, overflow="ellipsis")
     for glyph, name in sorted(snapshot.legend.items(), key=lambda item: item[1]):
-        if glyph in present and name != "free":
+        if glyph in present and glyph != " " and name != "free":
             if text:
                 text.append("  ")
             text.append(glyph, style_of(name))
