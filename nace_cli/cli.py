@@ -85,7 +85,7 @@ def play_command(
     play_level(loaded, seed=seed, slippery=slippery)
 
 
-SEED = typer.Option(0, help="Seed of the world and the agent: same seed, same run.")
+SEED = typer.Option(0, min=0, help="Seed of the world and the agent: same seed, same run.")
 SAVE = typer.Option(None, help="Where to save the knowledge (default: .nace/LEVEL.json).")
 LOAD = typer.Option(None, help="Start from saved knowledge, and go on.")
 NO_SAVE = typer.Option(False, "--no-save", help="Do not save the knowledge.")
@@ -459,11 +459,20 @@ def plot_command(
         typer.echo(line)
 
 
-def main() -> None:
+def main(argv: Optional[list[str]] = None) -> None:
+    """The ``nace`` command. A misused option or argument is one line on stderr and exit code
+    2, like every other error, rather than a boxed usage message."""
+    args = sys.argv[1:] if argv is None else argv
     try:
-        app()
-    except KeyboardInterrupt:
+        code = app(args or ["--help"], prog_name="nace", standalone_mode=False)
+    except typer.TyperException as error:  # what Typer reports on bad usage
+        context = getattr(error, "ctx", None)
+        where = f" (see `{context.command_path} --help`)" if context is not None else ""
+        typer.echo(f"nace: error: {error.format_message()}{where}", err=True)
+        sys.exit(error.exit_code)
+    except (KeyboardInterrupt, typer.Abort):
         sys.exit(130)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":

@@ -22,9 +22,12 @@ class StepReport:
     step: int
     decision: Decision
     observation: Observation
+    """What the agent sees now: after an episode ended, the first view of the next one."""
     score: int
     """Total score of the run so far, over all episodes."""
     seconds: float
+    outcome: Observation
+    """What the step itself produced, before any reset (its reward, timesteps, episode end)."""
 
 
 @dataclass
@@ -32,6 +35,9 @@ class RunResult:
     level: str
     seed: int
     steps: int = 0
+    """Agent steps: one decision each."""
+    timesteps: int = 0
+    """Environment timesteps, which an adapter may make several of one agent step."""
     score: int = 0
     inventory: dict[str, int] = field(default_factory=dict)
     episodes: int = 1
@@ -104,6 +110,7 @@ class AgentRun:
         observation = env.step(decision.action)
         agent.learn(observation)
         number = result.steps = result.steps + 1
+        result.timesteps += observation.timesteps
         result.behaviours[decision.behaviour] += 1
         result.events.update(observation.events)
         for event in observation.events:
@@ -114,6 +121,7 @@ class AgentRun:
         total = self.score
         result.inventory = dict(zip(env.spec.value_names[1:], observation.values[1:]))
         self._note(number, decision, observation)
+        outcome = observation
         if observation.episode_end:
             result.score, self._episode_score = total, 0
             result.episodes += 1
@@ -125,7 +133,7 @@ class AgentRun:
         result.seconds += elapsed
         result.slowest_step = max(result.slowest_step, elapsed)
         result.score_at[number] = total
-        self.last = StepReport(number, decision, observation, total, elapsed)
+        self.last = StepReport(number, decision, observation, total, elapsed, outcome)
         return self.last
 
     def _note(self, number: int, decision: Decision, observation: Observation) -> None:
@@ -190,6 +198,7 @@ def summary(result: RunResult, agent: NaceAgent) -> dict:
         "level": result.level,
         "seed": result.seed,
         "steps": result.steps,
+        "timesteps": result.timesteps,
         "score": result.score,
         "inventory": result.inventory,
         "rules": len(agent.knowledge.rules),

@@ -343,3 +343,32 @@ def test_the_agent_options_reach_its_config(nace, tmp_path):
     assert config["horizon"] == 7 and config["threshold"] == 0.6
     assert config["spatial_equivariance"] is False and config["rotations"] is False
     assert config["encounter_curiosity"] is False
+
+
+@pytest.mark.parametrize("args, words", [
+    (["run"], ["Missing argument", "nace run --help"]),
+    (["run", "food", "--bogus"], ["No such option: --bogus"]),
+    (["run", "food", "--steps", "0"], ["--steps"]),
+    (["run", "food", "--seed", "-1"], ["--seed"]),
+    (["nonsense"], ["nonsense"]),
+])
+def test_misused_options_are_one_line_and_exit_2(args, words, capsys):
+    from nace_cli.cli import main
+
+    with pytest.raises(SystemExit) as stopped:
+        main(args)
+    assert stopped.value.code == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("nace: error: "), captured.err
+    assert all(word in lines[0] for word in words)
+    assert captured.out == ""
+
+
+def test_nace_alone_prints_the_help(capsys):
+    from nace_cli.cli import main
+
+    with pytest.raises(SystemExit) as stopped:
+        main([])
+    assert stopped.value.code == 0
+    assert "Usage: nace" in capsys.readouterr().out
