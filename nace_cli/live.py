@@ -322,7 +322,7 @@ def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
         bindings = RUNNING_BINDINGS if state.running else MAIN_BINDINGS
     else:
         bindings = ()
-    last_events = run.last.observation.events if run.last else ()
+    last_events = run.last.outcome.events if run.last else ()
     return RunSnapshot(
         level=env.spec.name, step=result.steps, score=run.score,
         value_names=env.spec.value_names, values=observation.values,
@@ -330,7 +330,8 @@ def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
         rules=len(agent.knowledge.rules), steps_per_second=result.steps_per_second,
         world=tuple(world()) if world else belief, belief=belief,
         predicted=tuple(agent.rows_of(predicted)), legend=legend, events=last_events,
-        episode=result.episodes, certainty=decision.certainty, window=window,
+        episode=result.episodes, timesteps=result.timesteps, certainty=decision.certainty,
+        window=window,
         predicted_title=title, rule_lines=rule_lines.lines(agent.knowledge, RULES_SHOWN),
         log=tuple(list(run.log)[-8:]), message=state.message, bindings=bindings)
 
@@ -347,7 +348,8 @@ def plain_snapshot(stepper: AgentRun) -> RunSnapshot:
         steps_per_second=stepper.result.steps_per_second,
         world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
         predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
-        events=report.observation.events, episode=stepper.result.episodes)
+        events=report.outcome.events, episode=stepper.result.episodes,
+        timesteps=stepper.result.timesteps)
 
 
 def _outlook(predicted: Optional[Prediction]) -> str:

@@ -64,6 +64,8 @@ class RunSnapshot:
     events: tuple[str, ...] = ()
     """What the world reported in the last step."""
     episode: int = 1
+    timesteps: Optional[int] = None
+    """Environment timesteps so far, where they differ from the steps (MiniGrid turns)."""
     certainty: Optional[float] = None
     """How sure the agent is of the next step's outcome."""
     window: Optional[tuple[int, int, int, int]] = None
@@ -87,6 +89,8 @@ def header_line(snapshot: RunSnapshot) -> str:
     inventory = " ".join(f"{name} {value}" for name, value in
                          zip(snapshot.value_names[1:], snapshot.values[1:]))
     episode = f"  episode {snapshot.episode}" if snapshot.episode > 1 else ""
+    if snapshot.timesteps is not None and snapshot.timesteps != snapshot.step:
+        episode = f" ({snapshot.timesteps} timesteps)" + episode
     certainty = (f"  certainty {snapshot.certainty:.2f}" if snapshot.certainty is not None
                  else "")
     return (f"{snapshot.level}  step {snapshot.step}{episode}  score {snapshot.score}"
@@ -101,6 +105,8 @@ def header(snapshot: RunSnapshot) -> Text:
     text.append(snapshot.level, "bold")
     text.append("  step ", "dim")
     text.append(str(snapshot.step), "bold")
+    if snapshot.timesteps is not None and snapshot.timesteps != snapshot.step:
+        text.append(f" ({snapshot.timesteps} timesteps)", "dim")
     if snapshot.episode > 1:
         text.append("  episode ", "dim")
         text.append(str(snapshot.episode), "bold")

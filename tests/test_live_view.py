@@ -87,6 +87,9 @@ def test_the_header_shows_every_field():
                   "rules 42", "150 steps/s"):
         assert field in first, field
     assert "plan →→↓" in second and "(3 steps)" in second
+    assert "timesteps" not in first  # as many as steps: not worth a word
+    turned = draw(live_frame(snapshot(timesteps=31))).splitlines()[0]
+    assert "step 12 (31 timesteps)" in turned
 
 
 def test_the_three_maps_stand_side_by_side_glyph_for_glyph():
