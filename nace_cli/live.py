@@ -35,6 +35,9 @@ FRAME_SECONDS = 1 / 30
 for the screen."""
 IDLE_SECONDS = 0.25
 """How often a paused view looks up from waiting for a key, to redraw after a resize."""
+MARK_ORDER = ("new", "contradicted", "confirmed", "")
+"""The rules panel lists what the last step made first, then what it contradicted, then what
+it confirmed, then the rest, each group most certain first."""
 RULES_SHOWN = 60
 """Rules put into a snapshot for the rules panel; a terminal shows fewer."""
 
@@ -92,9 +95,8 @@ class RuleLines:
                 return "contradicted"
             return "confirmed" if rule in learned.confirmed else ""
 
-        order = {"new": 0, "contradicted": 1, "confirmed": 2, "": 3}
-        keyed = [((order[mark(rule)], -evidence.expectation, -evidence.total, index), rule)
-                 for index, (rule, evidence) in enumerate(knowledge.rules.items())]
+        keyed = [((MARK_ORDER.index(mark(rule)), -evidence.expectation, -evidence.total, index),
+                  rule) for index, (rule, evidence) in enumerate(knowledge.rules.items())]
         chosen = heapq.nsmallest(most, keyed) if most is not None else sorted(keyed)
         result = []
         for (rank, *_), rule in chosen:
@@ -103,7 +105,7 @@ class RuleLines:
                 text = self.texts[rule] = rule.notation()
             evidence = knowledge.rules[rule]
             result.append(RuleLine(text, evidence.frequency, evidence.confidence,
-                                   ("new", "contradicted", "confirmed", "")[rank]))
+                                   MARK_ORDER[rank]))
         return tuple(result)
 
 
@@ -127,7 +129,8 @@ class Watch:
         """Print the last frame once the live screen is gone, for the scrollback."""
         self._live: Optional[Live] = None
         self._last_draw = 0.0
-        self._quit = False
+        self.quitting = False
+        """Set once the person asked to quit (or the terminal went away)."""
 
     # --- the loop ---------------------------------------------------------------------------
     def loop(self) -> None:
@@ -136,7 +139,7 @@ class Watch:
                   redirect_stdout=False, redirect_stderr=False) as live:
             self._live = live
             self.draw()
-            while not self._quit and not self._spent():
+            while not self.quitting and not self._spent():
                 if self.state.running:
                     self._run_one()
                 else:
@@ -176,14 +179,14 @@ class Watch:
                 self.draw()
             return
         self.press(key)
-        if not self._quit:
+        if not self.quitting:
             self.draw()
 
     def _read(self, timeout: float) -> Optional[str]:
         try:
             return terminal.read_key(self.keys, timeout=timeout)
         except EOFError:  # the terminal went away: nobody is left to watch
-            self._quit = True
+            self.quitting = True
             return None
 
     # --- keys -------------------------------------------------------------------------------
@@ -192,9 +195,9 @@ class Watch:
         state = self.state
         state.message = ""
         if key == "ctrl-c":  # as an interrupt: the run says so, as it would unattended
-            self._quit = self.run.result.interrupted = True
+            self.quitting = self.run.result.interrupted = True
         elif key == "ctrl-d":
-            self._quit = True
+            self.quitting = True
         elif state.screen == "rules":
             self._page_key(key)
         elif state.screen == "keys":
@@ -209,7 +212,7 @@ class Watch:
         state = self.state
         lowered = key.lower() if len(key) == 1 else key
         if lowered in QUIT_KEYS:
-            self._quit = True
+            self.quitting = True
         elif lowered in STEP_KEYS:
             self._step(None)
         elif lowered in MOVE_KEYS:

@@ -12,7 +12,7 @@ from rich.style import Style
 
 from nace_cli import render
 from nace_cli.agent.config import AgentConfig
-from nace_cli.live import KEY_LIST, RuleLines, Watch
+from nace_cli.live import KEY_LIST, MARK_ORDER, RuleLines, Watch
 from nace_cli.run_view import (RuleLine, RunSnapshot, keys_screen, live_frame, plain_frame,
                                rules_page, shown_maps)
 from nace_cli.runner import AgentRun, prepare, run
@@ -315,7 +315,7 @@ def test_r_pages_the_rules_and_goes_back():
     watch.press("space")
     assert "page 2 of" in screen(watch)
     watch.press("q")
-    assert "agent's map" in screen(watch) and not watch._quit
+    assert "agent's map" in screen(watch) and not watch.quitting
 
 
 def test_k_saves_and_says_where():
@@ -337,7 +337,7 @@ def test_keys_with_no_meaning_say_so_and_q_quits():
     assert "the full list of rules" in screen(watch)
     watch.press("x")
     watch.press("q")
-    assert watch._quit
+    assert watch.quitting
 
 
 def test_the_run_log_tells_new_rules_rewards_and_events():
@@ -356,7 +356,7 @@ def test_the_rule_lines_put_what_changed_first_and_make_each_notation_once():
     lines = RuleLines()
     shown = lines.lines(stepper.agent.knowledge, 10)
     marks = [line.mark for line in shown]
-    assert marks == sorted(marks, key=["new", "contradicted", "confirmed", ""].index)
+    assert marks == sorted(marks, key=MARK_ORDER.index)
     changed = stepper.agent.knowledge.last_step.changed
     assert sum(1 for line in shown if line.mark) == min(len(changed), 10)
     texts = dict(lines.texts)
