@@ -4,8 +4,7 @@ shaped it) as versioned JSON, written atomically and read with every field check
 from __future__ import annotations
 
 import json
-import os
-import tempfile
+import os  # noqa: F401  (the atomic write goes through os; tests patch it here)
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -15,6 +14,7 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import REACH, Focus, Knowledge, within_reach
 from nace_cli.agent.rules import Evidence, Rule
 from nace_cli.agent.state import UNKNOWN_GLYPH
+from nace_cli.atomic import write_atomic
 from nace_cli.errors import KnowledgeError
 
 FORMAT = "nace-knowledge"
@@ -79,21 +79,7 @@ def to_json(saved: SavedKnowledge) -> dict:
 def save(saved: SavedKnowledge, path: Path) -> None:
     """Write atomically: a temporary file in the same folder, then a rename over the old one."""
     text = json.dumps(to_json(saved), indent=1, ensure_ascii=False) + "\n"
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
-                                             dir=path.parent)
-        try:
-            with os.fdopen(handle, "w", encoding="utf-8") as out:
-                out.write(text)
-                out.flush()
-                os.fsync(out.fileno())
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
-    except OSError as error:
-        raise KnowledgeError(f"cannot write: {error.strerror}", path) from None
+    write_atomic(Path(path), lambda out: out.write(text), error=KnowledgeError)
 
 
 def check_writable(path: Path, level: str) -> None:
