@@ -5,8 +5,8 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import shutil
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
@@ -20,10 +20,11 @@ from nace_cli import terminal
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.evaluation import EvalSettings, evaluate, learning_curve, read_csv, summarise, \
-    write_csv
+from nace_cli.eval_view import eval_table, progress_bar
+from nace_cli.evaluation import EvalSettings, check_csv_output, check_target, learning_curve, \
+    read_csv, run_evaluation, write_csv
 from nace_cli.live import Watch, plain_snapshot
-from nace_cli.plotting import save_png, text_chart
+from nace_cli.plotting import IMAGE_SUFFIXES, check_image_output, save_image, text_chart
 from nace_cli.run_view import plain_frame, summary_table
 from nace_cli.runner import AgentRun, summary
 from nace_cli.targets import TARGET_HELP, new_agent, open_target
@@ -357,7 +358,9 @@ def eval_command(
     seed: int = typer.Option(1, help="Seed of the first run; run k uses SEED + k - 1."),
     jobs: int = typer.Option(1, min=1, help="Runs at a time, in separate processes; the "
                                             "numbers do not depend on it."),
-    out: Optional[Path] = typer.Option(None, help="Write one CSV row per episode here."),
+    out: Optional[Path] = typer.Option(
+        None, help="Write one CSV row per finished episode here (missing folders are made; "
+                   "an existing file must be an evaluation CSV)."),
     horizon: int = HORIZON,
     queue_bound: int = QUEUE_BOUND,
     max_states: int = MAX_STATES,
@@ -376,58 +379,36 @@ def eval_command(
     """Measure the agent the paper's way: RUNS runs from no knowledge, TIMESTEPS environment
     timesteps each (every MiniGrid turn, toggle and pick-up is one).
 
-    The summary gives the mean and standard deviation over runs of the mean episode reward in
-    the second half of the budget, the timesteps to the first success, the episodes finished
-    and the wall time. An episode's reward is MiniGrid's own, or a level's reward sum.
+    The summary gives the mean and sample standard deviation over runs of the run's figure:
+    the mean episode reward in the second half of the budget where episodes end (MiniGrid's
+    own reward, or a level's reward sum), the reward gained in that half where they never
+    end. Also the timesteps to the first success, the episodes finished and the wall time.
     """
     settings = EvalSettings(target, timesteps, runs, seed, _agent_settings(locals()), slippery)
-    if out is not None and out.is_dir():
-        raise NaceError("is a directory, not a CSV file", out)
-    console = Console(stderr=True)
-    started = time.perf_counter()
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TextColumn("runs {task.fields[runs]}/%d" % runs), TimeElapsedColumn(),
-                  console=console, transient=True, disable=json_output) as progress:
-        task = progress.add_task(target, total=runs * timesteps, runs=0)
-        done = {run: 0 for run in range(1, runs + 1)}
-
-        def advance(run: int, timesteps_done: int) -> None:
-            done[run] = timesteps_done
-            progress.update(task, completed=sum(done.values()),
-                            runs=sum(1 for d in done.values() if d >= timesteps))
-        outcomes = evaluate(settings, jobs=jobs, on_progress=advance)
-    result = summarise(settings, outcomes, time.perf_counter() - started)
+    check_target(settings)
     if out is not None:
-        write_csv(outcomes, out)
+        check_csv_output(out)
+    console = Console(stderr=True)
+    try:
+        with progress_bar(console, settings,
+                          disable=json_output or not console.is_terminal) as advance:
+            evaluation = run_evaluation(settings, jobs=jobs, on_progress=advance)
+    except KeyboardInterrupt:
+        typer.echo("nace: interrupted; nothing written", err=True)
+        raise typer.Exit(130) from None
+    written, failure = None, None
+    if out is not None:
+        try:
+            write_csv(evaluation.outcomes, out)
+            written = str(out)
+        except NaceError as error:
+            failure = error
     if json_output:
-        typer.echo(json.dumps({
-            "target": result.target, "runs": result.runs, "timesteps": result.timesteps,
-            "seed": seed, "mean": round(result.mean, 4), "std": round(result.std, 4),
-            "per_run": [round(f, 4) for f in result.per_run],
-            "first_success": None if result.first_success is None
-            else round(result.first_success, 1),
-            "successes": result.successes, "episodes": result.episodes,
-            "seconds": round(result.seconds, 2), "csv": None if out is None else str(out)}))
-        return
-    Console().print(eval_table(result, str(out) if out else None))
-
-
-def eval_table(result, csv_path: Optional[str]) -> Table:
-    table = Table(title=f"{result.target}: {result.runs} runs x {result.timesteps} timesteps",
-                  title_justify="left", show_header=False)
-    table.add_column("figure", style="bold")
-    table.add_column("value")
-    table.add_row("reward, 2nd half", f"{result.mean:.3f} +- {result.std:.3f} (mean +- std "
-                                      f"over runs)")
-    table.add_row("per run", " ".join(f"{f:.3f}" for f in result.per_run))
-    first = "never" if result.first_success is None else \
-        f"{result.first_success:.0f} timesteps ({result.successes} of {result.runs} runs)"
-    table.add_row("first success", first)
-    table.add_row("episodes finished", f"{result.episodes:.1f} per run")
-    table.add_row("wall time", f"{result.seconds:.1f} s")
-    if csv_path:
-        table.add_row("episodes written to", csv_path)
-    return table
+        typer.echo(json.dumps(dict(evaluation.summary.to_json(), csv=written)))
+    else:
+        Console().print(eval_table(evaluation.summary, written))
+    if failure is not None:
+        raise failure
 
 
 @app.command("plot")
@@ -435,12 +416,16 @@ def eval_table(result, csv_path: Optional[str]) -> Table:
 def plot_command(
     files: list[Path] = typer.Argument(..., help="Evaluation CSV files (from `nace eval --out`)."),
     out: Optional[Path] = typer.Option(
-        None, help="Save the curves as an image (needs the plot extra); without it, or "
-                   "without matplotlib, a chart is drawn in the terminal."),
+        None, help="Save the curves as an image (" + ", ".join(IMAGE_SUFFIXES) + "; needs the "
+                   "plot extra; missing folders are made); without it, or without matplotlib, "
+                   "a chart is drawn in the terminal."),
     bucket: int = typer.Option(100, min=1, help="Timesteps per point of a curve."),
 ) -> None:
-    """Learning curves: mean episode reward per BUCKET timesteps over the runs of each file,
-    with its spread (one standard deviation), one line per file."""
+    """Learning curves, one line per file: per BUCKET timesteps the mean episode reward over
+    runs (for a level without episode ends, the reward gained in the bucket), with its spread
+    (one sample standard deviation)."""
+    if out is not None:
+        check_image_output(out)
     curves = {}
     for path in files:
         label = path.stem
@@ -449,13 +434,13 @@ def plot_command(
         curves[label] = learning_curve(read_csv(path), bucket)
     if out is not None:
         try:
-            save_png(curves, out)
+            save_image(curves, out)
         except MissingExtraError as error:
             typer.echo(f"nace: note: {error}; drawing the chart here instead", err=True)
         else:
             typer.echo(f"curves saved to {out}")
             return
-    for line in text_chart(curves):
+    for line in text_chart(curves, width=shutil.get_terminal_size((80, 24)).columns):
         typer.echo(line)
 
 

@@ -3,33 +3,44 @@ timesteps each, every episode's reward and length recorded, and a summary over t
 the budget.
 
 An episode's reward is the environment's own (MiniGrid's ``1 - 0.9 * steps / max_steps``) where
-it has one, else the sum of the level's rewards in the episode. A run's figure is the mean
-reward of the episodes that ended in the second half of its budget (0 if none did); a run that
-finished no episode at all (a level without episode ends) is one episode, cut off by the budget.
+it has one, else the sum of the level's rewards in the episode. A run's figure depends on the
+environment:
+
+- where episodes end (MiniGrid, levels with an episode length or an end): the mean reward of
+  the episodes that ended in the second half of the budget, 0 if none did; the episode the
+  budget cuts off is not counted, nor written;
+- where they never end (most shipped levels): the reward gained after timestep budget/2.
+
+The step that would overrun the budget is not taken into account at all: neither its reward nor
+its success. Spreads are sample standard deviations (n - 1), 0 for a single value, in the
+summary and in the learning curve alike.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import math
-import os
+import multiprocessing
 import queue as queues
+import signal
 import statistics
-import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
-from multiprocessing import Manager
 from pathlib import Path
 from typing import Callable, Optional
 
-from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
+from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import NaceError
-from nace_cli.targets import open_target
+from nace_cli.runner import AgentRun
+from nace_cli.targets import Target, new_agent, open_target
 
-CSV_COLUMNS = ("run", "seed", "timestep", "episode", "length", "reward", "finished")
+CSV_COLUMNS = ("run", "seed", "timestep", "episode", "length", "reward")
+OLD_CSV_COLUMNS = CSV_COLUMNS + ("finished",)
+"""The header of files written before the cut-off episode was left out; still read."""
+REWARD_WINDOW = 100
+"""Timesteps per CSV row of a run on a level without episode ends."""
 PROGRESS_EVERY = 25
 """Timesteps between two progress reports of a run."""
 
@@ -52,7 +63,11 @@ class EvalSettings:
 
 @dataclass(frozen=True)
 class Episode:
-    """One CSV row: an episode of a run, ended at ``timestep`` (of the run's budget)."""
+    """One CSV row: an episode of a run that ended at ``timestep`` (of the run's budget).
+
+    On a level without episode ends a row is a window of ``length`` timesteps ending at
+    ``timestep`` instead (:data:`REWARD_WINDOW` of them, the last one maybe fewer), its
+    ``episode`` 0 and its ``reward`` the reward gained in the window."""
 
     run: int
     seed: int
@@ -60,8 +75,6 @@ class Episode:
     episode: int
     length: int
     reward: float
-    finished: bool = True
-    """False for the episode that the end of the budget cut off."""
 
 
 @dataclass
@@ -70,8 +83,11 @@ class RunOutcome:
     seed: int
     timesteps: int
     episodes: list[Episode] = field(default_factory=list)
+    episodic: bool = True
     first_success: Optional[int] = None
     """Timestep of the first positive reward."""
+    late_reward: float = 0.0
+    """Reward gained after timestep ``timesteps / 2``."""
     agent_steps: int = 0
     rules: int = 0
     seconds: float = 0.0
@@ -82,74 +98,121 @@ class Summary:
     target: str
     runs: int
     timesteps: int
+    seed: int
+    episodic: bool
     mean: float
-    """Mean over runs of the run's mean episode reward in the second half of the budget."""
+    """Mean over runs of the run's figure (see the module's description)."""
     std: float
-    """Standard deviation of that figure over runs (0 for a single run)."""
+    """Sample standard deviation of that figure over runs (0 for a single run)."""
     per_run: tuple[float, ...]
     first_success: Optional[float]
     """Mean timesteps to the first positive reward, over the runs that had one."""
     successes: int
     """Runs that had a positive reward at all."""
     episodes: float
-    """Mean episodes finished per run."""
+    """Mean episodes finished per run (0 where episodes never end)."""
     seconds: float
     """Wall time of the whole evaluation."""
+
+    def to_json(self) -> dict:
+        """The summary as `nace eval --json` prints it, rounded for people."""
+        return {
+            "target": self.target, "runs": self.runs, "timesteps": self.timesteps,
+            "seed": self.seed, "episodic": self.episodic,
+            "mean": round(self.mean, 4), "std": round(self.std, 4),
+            "per_run": [round(f, 4) for f in self.per_run],
+            "first_success": None if self.first_success is None
+            else round(self.first_success, 1),
+            "successes": self.successes, "episodes": round(self.episodes, 2),
+            "seconds": round(self.seconds, 2)}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    outcomes: list[RunOutcome]
+    summary: Summary
 
 
 def run_seed(settings: EvalSettings, run: int) -> int:
     return settings.seed + run - 1
 
 
+def check_target(settings: EvalSettings) -> Target:
+    """Open the target once; a bad one is a one-line error before any run starts."""
+    return open_target(settings.target, settings.slippery)
+
+
 def evaluate_run(settings: EvalSettings, run: int,
                  on_progress: Optional[Callable[[int], None]] = None) -> RunOutcome:
     """One run from no knowledge; ``on_progress`` hears the timesteps done so far."""
     seed = run_seed(settings, run)
-    env = open_target(settings.target, settings.slippery).env
-    agent = NaceAgent(env.spec, settings.config, seed=seed)
-    outcome = RunOutcome(run, seed, settings.timesteps)
     started = time.perf_counter()
+    target = check_target(settings)
+    stepper = AgentRun(target.env, new_agent(target, settings.config, seed), seed)
+    outcome = RunOutcome(run, seed, settings.timesteps, episodic=target.episodic)
     budget = settings.timesteps
-    agent.start(env.reset(seed))
-    done = length = 0
+    windows: dict[int, float] = {}
+    done = length = reported = 0
     reward = 0.0
-    reported = 0
     while done < budget:
-        observation = env.step(agent.decide().action)
-        agent.learn(observation)
+        step = stepper.step().outcome
         outcome.agent_steps += 1
-        took = min(observation.timesteps, budget - done)  # an action that overran the budget
-        done += took                                      # ends the run with it
-        length += took
-        gained = observation.payoff if observation.payoff is not None else observation.reward
-        if gained > 0 and outcome.first_success is None:
-            outcome.first_success = done
-        reward += gained
-        if observation.episode_end and took == observation.timesteps:
-            outcome.episodes.append(Episode(run, seed, done, len(outcome.episodes) + 1, length,
-                                            round(reward, 6)))
-            length, reward = 0, 0.0
-            agent.start(env.reset())
+        if done + step.timesteps > budget:  # the action overran the budget: it counts for
+            done = budget                   # nothing, and ends the run
+        else:
+            done += step.timesteps
+            length += step.timesteps
+            gained = step.payoff if step.payoff is not None else step.reward
+            if gained > 0 and outcome.first_success is None:
+                outcome.first_success = done
+            reward += gained
+            if done > budget / 2:
+                outcome.late_reward += gained
+            if not target.episodic:
+                window = (done - 1) // REWARD_WINDOW
+                windows[window] = windows.get(window, 0.0) + gained
+            elif step.episode_end:
+                outcome.episodes.append(Episode(run, seed, done, len(outcome.episodes) + 1,
+                                                length, round(reward, 6)))
+                length, reward = 0, 0.0
         if on_progress is not None and (done - reported >= PROGRESS_EVERY or done >= budget):
             on_progress(done)
             reported = done
-    if length:
-        outcome.episodes.append(Episode(run, seed, done, len(outcome.episodes) + 1, length,
-                                        round(reward, 6), finished=False))
-    outcome.rules = len(agent.knowledge.rules)
+    if not target.episodic:
+        for window in range((budget - 1) // REWARD_WINDOW + 1):
+            end = min(budget, (window + 1) * REWARD_WINDOW)
+            outcome.episodes.append(Episode(run, seed, end, 0, end - window * REWARD_WINDOW,
+                                            round(windows.get(window, 0.0), 6)))
+    outcome.late_reward = round(outcome.late_reward, 6)
+    outcome.rules = len(stepper.agent.knowledge.rules)
     outcome.seconds = time.perf_counter() - started
     return outcome
 
 
-def _run_in_worker(settings: EvalSettings, run: int, progress) -> RunOutcome:
+# --- runs in other processes --------------------------------------------------------------
+_progress_queue = None
+"""In a worker process: where its runs' progress goes."""
+
+
+def _init_worker(progress) -> None:
+    """A worker leaves Ctrl-C to the parent, which stops it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    global _progress_queue
+    _progress_queue = progress
+
+
+def _run_in_worker(settings: EvalSettings, run: int) -> RunOutcome:
+    progress = _progress_queue
     return evaluate_run(settings, run, lambda done: progress.put((run, done)))
 
 
 def evaluate(settings: EvalSettings, jobs: int = 1,
              on_progress: Optional[Callable[[int, int], None]] = None) -> list[RunOutcome]:
     """Every run of ``settings``, ``jobs`` at a time in separate processes; the numbers do not
-    depend on ``jobs``. ``on_progress(run, timesteps_done)`` is called in this process."""
-    open_target(settings.target, settings.slippery)  # a bad target fails here, once
+    depend on ``jobs``. ``on_progress(run, timesteps_done)`` is called in this process.
+
+    On Ctrl-C (a KeyboardInterrupt here) the workers are stopped and the interrupt goes on."""
+    check_target(settings)  # a bad target fails here, once
     runs = range(1, settings.runs + 1)
     if jobs <= 1 or settings.runs == 1:
         return [evaluate_run(settings, run,
@@ -157,104 +220,184 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
                              (lambda done, run=run: on_progress(run, done)))
                 for run in runs]
     outcomes: dict[int, RunOutcome] = {}
-    with Manager() as manager, ProcessPoolExecutor(max_workers=jobs) as pool:
-        progress = manager.Queue()
-        pending = {pool.submit(_run_in_worker, settings, run, progress) for run in runs}
+    progress = multiprocessing.Queue()
+    pool = ProcessPoolExecutor(max_workers=min(jobs, settings.runs),
+                               initializer=_init_worker, initargs=(progress,))
+    try:
+        pending = {pool.submit(_run_in_worker, settings, run) for run in runs}
         while pending:
             finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            _drain(progress, on_progress)
+            _drain(progress, on_progress, outcomes)
             for future in finished:
                 outcome = future.result()
                 outcomes[outcome.run] = outcome
-        _drain(progress, on_progress)
+                if on_progress is not None:  # its last report may still be on its way
+                    on_progress(outcome.run, settings.timesteps)
+    except BaseException:
+        _stop(pool)
+        raise
+    finally:
+        progress.close()
+        progress.cancel_join_thread()
+    pool.shutdown()
     return [outcomes[run] for run in runs]
 
 
-def _drain(progress, on_progress) -> None:
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now, without waiting for their runs."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for worker in workers:
+        if worker.is_alive():
+            worker.terminate()
+    for worker in workers:
+        worker.join()
+
+
+def _drain(progress, on_progress, finished: dict) -> None:
     while True:
         try:
             run, done = progress.get_nowait()
-        except queues.Empty:
+        except (queues.Empty, OSError, ValueError):
             return
-        if on_progress is not None:
+        if on_progress is not None and run not in finished:
             on_progress(run, done)
 
 
 def run_figure(outcome: RunOutcome) -> float:
-    """The run's mean episode reward over the second half of its budget."""
-    finished = [e for e in outcome.episodes if e.finished]
-    if not finished:
-        return float(sum(e.reward for e in outcome.episodes))
-    late = [e.reward for e in finished if e.timestep > outcome.timesteps / 2]
+    """The run's figure: the mean reward of the episodes that ended in the second half of its
+    budget (0 if none did), or, where episodes never end, the reward gained in that half."""
+    if not outcome.episodic:
+        return outcome.late_reward
+    late = [e.reward for e in outcome.episodes if e.timestep > outcome.timesteps / 2]
     return statistics.fmean(late) if late else 0.0
+
+
+def _spread(values) -> float:
+    """Sample standard deviation; 0 for fewer than two values."""
+    return statistics.stdev(values) if len(values) > 1 else 0.0
 
 
 def summarise(settings: EvalSettings, outcomes: list[RunOutcome], seconds: float) -> Summary:
     figures = tuple(run_figure(o) for o in outcomes)
     firsts = [o.first_success for o in outcomes if o.first_success is not None]
+    episodic = all(o.episodic for o in outcomes)
     return Summary(
         target=settings.target, runs=len(outcomes), timesteps=settings.timesteps,
-        mean=statistics.fmean(figures) if figures else 0.0,
-        std=statistics.stdev(figures) if len(figures) > 1 else 0.0,
+        seed=settings.seed, episodic=episodic,
+        mean=statistics.fmean(figures) if figures else 0.0, std=_spread(figures),
         per_run=figures, first_success=statistics.fmean(firsts) if firsts else None,
         successes=len(firsts),
-        episodes=statistics.fmean(sum(e.finished for e in o.episodes) for o in outcomes)
+        episodes=statistics.fmean(len(o.episodes) if o.episodic else 0 for o in outcomes)
         if outcomes else 0.0,
         seconds=seconds)
 
 
+def run_evaluation(settings: EvalSettings, jobs: int = 1,
+                   on_progress: Optional[Callable[[int, int], None]] = None) -> Evaluation:
+    """The whole evaluation: the runs, and their summary (its wall time included)."""
+    started = time.perf_counter()
+    outcomes = evaluate(settings, jobs, on_progress)
+    return Evaluation(outcomes, summarise(settings, outcomes, time.perf_counter() - started))
+
+
 # --- CSV files ----------------------------------------------------------------------------
-def write_csv(outcomes: list[RunOutcome], path: Path) -> None:
-    """One row per episode, written to a temporary file beside ``path`` and renamed onto it,
-    so that a reader never sees half a file."""
+def check_csv_output(path: Path) -> None:
+    """Refuse, before any run, a CSV path that cannot be written, or a file there that is not
+    an evaluation CSV (it would be overwritten)."""
     path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as error:
-        raise NaceError(f"cannot write: {error.strerror}", path) from None
-    try:
-        with os.fdopen(handle, "w", newline="", encoding="utf-8") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(CSV_COLUMNS)
-            for outcome in outcomes:
-                for e in outcome.episodes:
-                    writer.writerow((e.run, e.seed, e.timestep, e.episode, e.length,
-                                     f"{e.reward:.6g}", int(e.finished)))
-        os.replace(temporary, path)
-    except OSError as error:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        raise NaceError(f"cannot write: {error.strerror}", path) from None
+    check_output(path)
+    if path.exists():
+        try:
+            with open(path, newline="", encoding="utf-8-sig") as stream:
+                header = next(csv.reader([stream.readline()]), [])
+        except (OSError, UnicodeDecodeError):
+            header = []
+        if tuple(header) not in (CSV_COLUMNS, OLD_CSV_COLUMNS):
+            raise NaceError("exists and is not an evaluation CSV; refusing to overwrite it",
+                            path)
+
+
+def write_csv(outcomes: list[RunOutcome], path: Path) -> None:
+    """One row per finished episode (or reward window), written atomically."""
+    def write(stream) -> None:
+        writer = csv.writer(stream, lineterminator="\n")
+        writer.writerow(CSV_COLUMNS)
+        for outcome in outcomes:
+            for e in outcome.episodes:
+                writer.writerow((e.run, e.seed, e.timestep, e.episode, e.length,
+                                 repr(round(e.reward, 6))))
+    write_atomic(Path(path), write)
+
+
+_FIELDS = (("run", 1), ("seed", 0), ("timestep", 1), ("episode", 0), ("length", 1))
+"""The integer fields of a row, with their least value."""
 
 
 def read_csv(path: Path) -> list[Episode]:
-    """The episodes of an evaluation CSV file; a file that is not one is a one-line error."""
+    """The episodes of an evaluation CSV file; a file that is not one is a one-line error
+    naming the line and column."""
     path = Path(path)
+    if path.is_dir():
+        raise NaceError("is a directory, not an evaluation CSV", path)
     try:
-        with open(path, newline="", encoding="utf-8") as stream:
-            rows = list(csv.reader(stream))
+        with open(path, newline="", encoding="utf-8-sig") as stream:
+            return _read_rows(csv.reader(stream), path)
     except FileNotFoundError:
         raise NaceError("no such file", path) from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise NaceError(f"cannot read: {getattr(error, 'strerror', None) or error}",
-                        path) from None
-    if not rows or tuple(rows[0][:6]) != CSV_COLUMNS[:6]:
-        raise NaceError(f"not an evaluation CSV (its header must start "
-                        f"{','.join(CSV_COLUMNS[:6])})", path, 1)
-    episodes = []
-    for number, row in enumerate(rows[1:], start=2):
+    except UnicodeDecodeError:
+        raise NaceError("cannot read: not UTF-8 text", path) from None
+    except csv.Error as error:
+        raise NaceError(f"not a CSV file ({error})", path) from None
+    except OSError as error:
+        raise NaceError(f"cannot read: {error.strerror or error}", path) from None
+
+
+def _read_rows(reader, path: Path) -> list[Episode]:
+    header = next(reader, None)
+    columns = tuple(header or ())
+    if columns not in (CSV_COLUMNS, OLD_CSV_COLUMNS):
+        raise NaceError(f"not an evaluation CSV (its header must be {','.join(CSV_COLUMNS)})",
+                        path, 1)
+    episodes: list[Episode] = []
+    windows: Optional[bool] = None
+    for row in reader:
+        line = reader.line_num
+        if not any(cell.strip() for cell in row):
+            continue
+        if len(row) != len(columns):
+            raise NaceError(f"{len(row)} fields, expected {len(columns)} "
+                            f"({','.join(columns)})", path, line)
+        values = []
+        for column, (name, least) in enumerate(_FIELDS, start=1):
+            text = row[column - 1].strip()
+            try:
+                value = int(text)
+            except ValueError:
+                raise NaceError(f"{name} {text!r} is not an integer", path, line,
+                                column) from None
+            if value < least:
+                raise NaceError(f"{name} {value} is less than {least}", path, line, column)
+            values.append(value)
         try:
-            run, seed, timestep, episode, length = (int(v) for v in row[:5])
             reward = float(row[5])
-            finished = row[6] != "0" if len(row) > 6 else True
-        except (ValueError, IndexError):
-            raise NaceError("a row that is not run,seed,timestep,episode,length,reward",
-                            path, number) from None
+        except ValueError:
+            raise NaceError(f"reward {row[5].strip()!r} is not a number", path, line,
+                            6) from None
         if not math.isfinite(reward):
-            raise NaceError("reward is not a finite number", path, number)
-        episodes.append(Episode(run, seed, timestep, episode, length, reward, finished))
+            raise NaceError(f"reward {row[5].strip()!r} is not a finite number", path, line, 6)
+        if len(columns) == 7:
+            finished = row[6].strip()
+            if finished not in ("0", "1"):
+                raise NaceError(f"finished {finished!r} is not 0 or 1", path, line, 7)
+            if finished == "0":
+                continue  # an episode the budget cut off: not part of the curves
+        window = values[3] == 0
+        if windows is None:
+            windows = window
+        elif window != windows:
+            raise NaceError("mixes reward windows (episode 0) with episodes", path, line, 4)
+        episodes.append(Episode(*values, reward))
     return episodes
 
 
@@ -265,28 +408,32 @@ class CurvePoint:
     mean: float
     low: float
     high: float
-    """Mean minus and plus one standard deviation over the runs that finished an episode in
-    the bucket."""
+    """Mean minus and plus one (sample) standard deviation over the runs counted."""
     runs: int
 
 
 def learning_curve(episodes: list[Episode], bucket: int = 100) -> list[CurvePoint]:
-    """Mean episode reward per ``bucket`` timesteps, over runs: per run the mean of the
-    episodes that ended in the bucket, then mean and spread over the runs that had one."""
-    finished = [e for e in episodes if e.finished]
-    if not finished:
+    """One point per ``bucket`` timesteps that has rows, over runs.
+
+    For episodes: per run the mean reward of the episodes that ended in the bucket, then mean
+    and spread over the runs that had one. For reward windows (a level without episode ends):
+    per run the reward gained in the bucket, over every run."""
+    if not episodes:
         return []
-    end = max(e.timestep for e in finished)
+    windows = episodes[0].episode == 0
+    runs = sorted({e.run for e in episodes})
+    buckets: dict[int, dict[int, list[float]]] = {}
+    for e in episodes:
+        buckets.setdefault((e.timestep - 1) // bucket, {}).setdefault(e.run, []).append(e.reward)
     points = []
-    for stop in range(bucket, end + bucket, bucket):
-        per_run: dict[int, list[float]] = {}
-        for e in finished:
-            if stop - bucket < e.timestep <= stop:
-                per_run.setdefault(e.run, []).append(e.reward)
-        if not per_run:
-            continue
-        means = [statistics.fmean(v) for v in per_run.values()]
-        mean = statistics.fmean(means)
-        spread = statistics.pstdev(means) if len(means) > 1 else 0.0
-        points.append(CurvePoint(stop, mean, mean - spread, mean + spread, len(means)))
+    for number in sorted(buckets):
+        per_run = buckets[number]
+        if windows:
+            values = [math.fsum(per_run.get(run, ())) for run in runs]
+        else:
+            values = [statistics.fmean(v) for v in per_run.values()]
+        mean = statistics.fmean(values)
+        spread = _spread(values)
+        points.append(CurvePoint((number + 1) * bucket, mean, mean - spread, mean + spread,
+                                 len(values)))
     return points

@@ -3,67 +3,108 @@ chart drawn in text for the terminal."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import MissingExtraError, NaceError
 from nace_cli.evaluation import CurvePoint
 
 MARKERS = "*o+x#%&"
 """One marker per curve in the text chart, in the order the files were given."""
+IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
+"""The image formats `nace plot --out` writes, by file name suffix."""
+Y_LABEL = "reward (mean per episode; per bucket without episodes)"
 
 
-def save_png(curves: dict[str, list[CurvePoint]], path: Path, title: str = "") -> None:
-    """Mean episode reward per bucket, one line per curve, its spread shaded."""
+def check_image_output(path: Path) -> None:
+    """Refuse, before reading any CSV, an image path of a format not written or one that
+    cannot be written."""
+    path = Path(path)
+    if path.is_dir():
+        raise NaceError("is a directory; give an image file name", path)
+    if path.suffix.lower() not in IMAGE_SUFFIXES:
+        raise NaceError(f"unsupported image format '{path.suffix or '(none)'}'; the file name "
+                        f"must end in {', '.join(IMAGE_SUFFIXES)}", path)
+    check_output(path)
+
+
+def save_image(curves: dict[str, list[CurvePoint]], path: Path, title: str = "") -> None:
+    """Mean reward per bucket, one line per curve, its spread shaded; the format is the
+    suffix's. Drawn on a figure of its own (no pyplot, no global backend) and written
+    atomically."""
+    path = Path(path)
+    check_image_output(path)
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
     except ImportError:
         raise MissingExtraError("an image of the curves", "plot") from None
-    figure, axes = plt.subplots(figsize=(8, 4.5))
+    figure = Figure(figsize=(8, 4.5))
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
     for label, points in curves.items():
         xs = [p.timestep for p in points]
         line, = axes.plot(xs, [p.mean for p in points], marker=".", label=label)
         axes.fill_between(xs, [p.low for p in points], [p.high for p in points],
                           color=line.get_color(), alpha=0.2, linewidth=0)
     axes.set_xlabel("timesteps")
-    axes.set_ylabel("mean episode reward")
-    axes.set_ylim(min([0.0] + [p.low for ps in curves.values() for p in ps]),
-                  max([1.0] + [p.high for ps in curves.values() for p in ps]))
+    axes.set_ylabel(Y_LABEL)
     axes.grid(alpha=0.3)
-    axes.legend(loc="lower right")
+    if curves:
+        axes.legend(loc="lower right")
     if title:
         axes.set_title(title)
     figure.tight_layout()
-    try:
-        figure.savefig(path, dpi=100)
-    except OSError as error:
-        raise NaceError(f"cannot write: {error.strerror}", path) from None
-    finally:
-        plt.close(figure)
+    write_atomic(path, lambda stream: figure.savefig(stream, format=path.suffix.lower()[1:],
+                                                     dpi=100), binary=True)
 
 
-def text_chart(curves: dict[str, list[CurvePoint]], height: int = 12,
-               column_width: int = 4) -> list[str]:
-    """The curves as lines of text: one column per bucket, the mean as the curve's marker and
-    its spread (one standard deviation) as ``:``, where curves overlap the later one wins."""
+def _axis_range(points: list[CurvePoint]) -> tuple[float, float]:
+    """The y range of the chart: the data's, a little widened, never empty."""
+    low = min(p.low for p in points)
+    high = max(p.high for p in points)
+    if high - low < 1e-9:
+        pad = max(abs(high) * 0.05, 0.05)
+        return low - pad, high + pad
+    pad = (high - low) * 0.05
+    return low - pad, high + pad
+
+
+def text_chart(curves: dict[str, list[CurvePoint]], height: int = 12, column_width: int = 4,
+               width: int = 80) -> list[str]:
+    """The curves as lines of text, at most ``width`` characters each: one column per bucket
+    (every k-th bucket where they would not fit), the mean as the curve's marker and its spread
+    (one standard deviation) as ``:``; where curves overlap the later one wins. The y axis
+    spans the data."""
     points = [p for ps in curves.values() for p in ps]
     if not points:
         return ["(no finished episodes to plot)"]
-    low = min(0.0, min(p.low for p in points))
-    high = max(1.0, max(p.high for p in points))
+    low, high = _axis_range(points)
     stops = sorted({p.timestep for p in points})
-    column = {stop: k for k, stop in enumerate(stops)}
-    grid = [[" "] * (len(stops) * column_width) for _ in range(height)]
+    digits = max(0, min(4, 2 - math.floor(math.log10(high - low))))
+    values = [high - (high - low) * y / (height - 1) for y in range(height)]
+    texts = [f"{value:.{digits}f}" for value in values]
+    label_width = max(len(text) for text in texts)
+    margin = label_width + 2  # "0.95 |"
+    room = max(1, width - margin)
+    step = max(1, math.ceil(len(stops) / room))
+    shown = stops[::step]
+    column_width = max(1, min(column_width, room // len(shown)))
+    column = {stop: k // step for k, stop in enumerate(stops) if k % step == 0}
+    cells_wide = len(shown) * column_width
+    grid = [[" "] * cells_wide for _ in range(height)]
 
     def row_of(value: float) -> int:
-        share = (value - low) / (high - low) if high > low else 0.0
+        share = (value - low) / (high - low)
         return min(height - 1, max(0, round((1.0 - share) * (height - 1))))
 
     for number, points_of in enumerate(curves.values()):
         marker = MARKERS[number % len(MARKERS)]
-        offset = number % (column_width - 1)
+        offset = number % (column_width - 1) if column_width > 1 else 0
         for p in points_of:
+            if p.timestep not in column:
+                continue
             x = column[p.timestep] * column_width + offset
             for y in range(row_of(p.high), row_of(p.low) + 1):
                 if grid[y][x] == " ":
@@ -71,13 +112,18 @@ def text_chart(curves: dict[str, list[CurvePoint]], height: int = 12,
             grid[row_of(p.mean)][x] = marker
     lines = []
     for y, cells in enumerate(grid):
-        value = high - (high - low) * y / (height - 1)
-        label = f"{value:5.2f} |" if y % 3 == 0 or y == height - 1 else "      |"
-        lines.append(label + "".join(cells).rstrip())
-    lines.append("      +" + "-" * (len(stops) * column_width))
-    axis = "".join(f"{stop:<{column_width}}" if k % 2 == 0 else " " * column_width
-                   for k, stop in enumerate(stops))
-    lines.append("       " + axis.rstrip() + "  timesteps")
+        shown_label = texts[y] if y % 3 == 0 or y == height - 1 else ""
+        lines.append(f"{shown_label:>{label_width}} |" + "".join(cells).rstrip())
+    lines.append(" " * (label_width + 1) + "+" + "-" * cells_wide)
+    axis = [" "] * cells_wide
+    free = 0
+    for k, stop in enumerate(shown):
+        text = str(stop)
+        at = k * column_width
+        if at >= free and at + len(text) <= cells_wide:
+            axis[at:at + len(text)] = text
+            free = at + len(text) + 1
+    lines.append(" " * margin + "".join(axis).rstrip() + "  timesteps")
     for number, label in enumerate(curves):
         lines.append(f"  {MARKERS[number % len(MARKERS)]} {label}")
-    return lines
+    return [line[:width] for line in lines]

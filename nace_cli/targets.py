@@ -10,7 +10,8 @@ from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.knowledge_file import SavedKnowledge
 from nace_cli.world.env import Environment
-from nace_cli.world.level import Level, resolve_level
+from nace_cli.errors import TargetError
+from nace_cli.world.level import resolve_level
 from nace_cli.world.simulator import GridWorld
 
 MINIGRID_PREFIX = "minigrid:"
@@ -25,8 +26,9 @@ class Target:
     env: Environment
     name: str
     """The level's name, or the MiniGrid environment id."""
-    level: Optional[Level] = None
-    """The level, for targets that are levels."""
+    episodic: bool = True
+    """Whether its episodes end (MiniGrid's always do; a level's only with an episode length
+    or an object whose last one ends it): an evaluation scores the two differently."""
 
 
 def is_minigrid(text: str) -> bool:
@@ -39,10 +41,14 @@ def open_target(text: str, slippery: Optional[float] = None) -> Target:
         from nace_cli.adapters.minigrid import MiniGridWorld  # needs the minigrid extra
 
         env_id = text[len(MINIGRID_PREFIX):].strip()
+        if not env_id:
+            raise TargetError("minigrid: needs an environment id, e.g. "
+                              "minigrid:MiniGrid-Empty-8x8-v0")
         env = MiniGridWorld(env_id, slippery=slippery)
         return Target(env, env.spec.name)
     level = resolve_level(text)
-    return Target(GridWorld(level, slippery=slippery), level.name, level)
+    episodic = level.episode_length is not None or level.ends_when_gone is not None
+    return Target(GridWorld(level, slippery=slippery), level.name, episodic)
 
 
 def new_agent(target: Target, config: AgentConfig, seed: int,

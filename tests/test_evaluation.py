@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from nace_cli.cli import app
+from nace_cli.errors import NaceError
 from nace_cli.evaluation import (EvalSettings, Episode, evaluate, learning_curve, read_csv,
                                  run_figure, summarise)
 from nace_cli.plotting import text_chart
@@ -58,20 +59,18 @@ def test_a_run_records_every_episode_and_the_budget_exactly():
     outcomes = evaluate(settings)
     for outcome, seed in zip(outcomes, (4, 5)):
         assert outcome.seed == seed and outcome.timesteps == 120
-        episodes = outcome.episodes
+        episodes = finished = outcome.episodes
         assert [e.episode for e in episodes] == list(range(1, len(episodes) + 1))
         assert sum(e.length for e in episodes) == episodes[-1].timestep <= 120
         ends = [e.timestep for e in episodes]
         assert ends == sorted(ends)
-        finished = [e for e in episodes if e.finished]
         assert len(finished) >= 5 and all(0 < e.reward <= 1 for e in finished)
-        assert all(e.finished for e in episodes[:-1])
         # MiniGrid's reward: 1 - 0.9 * length / max_steps (100 in the 5 x 5 room)
         for e in finished:
             assert e.reward == pytest.approx(1 - 0.9 * e.length / 100, abs=1e-6)
         assert outcome.first_success == finished[0].timestep
     summary = summarise(settings, outcomes, 1.0)
-    by_hand = [statistics.fmean(e.reward for e in o.episodes if e.finished and e.timestep > 60)
+    by_hand = [statistics.fmean(e.reward for e in o.episodes if e.timestep > 60)
                for o in outcomes]
     assert summary.per_run == pytest.approx(by_hand)
     assert summary.mean == pytest.approx(statistics.fmean(by_hand))
@@ -90,33 +89,126 @@ def test_parallel_runs_give_the_same_numbers_as_one_at_a_time():
     assert {(run, 150) for run in (1, 2, 3)} <= set(heard)
 
 
-def test_a_level_without_episode_ends_is_one_episode_cut_off_by_the_budget():
-    settings = EvalSettings("food", timesteps=60, runs=1, seed=1)
+def test_a_level_without_episode_ends_scores_the_reward_of_the_second_half():
+    settings = EvalSettings("food", timesteps=250, runs=1, seed=1)
     outcome, = evaluate(settings)
-    episode, = outcome.episodes
-    assert not episode.finished and episode.length == 60 and episode.timestep == 60
-    assert run_figure(outcome) == episode.reward
-    assert episode.reward >= 1 and outcome.first_success is not None
+    assert not outcome.episodic
+    # one row per window of 100 timesteps (the last one shorter), episode 0
+    assert [(e.timestep, e.episode, e.length) for e in outcome.episodes] == \
+        [(100, 0, 100), (200, 0, 100), (250, 0, 50)]
+    # the figure is what the second half gained, by hand: the score after timestep 125
+    env_run = _score_by_timestep("food", 250, seed=1)
+    assert run_figure(outcome) == env_run[250] - env_run[125] > 0
+    assert sum(e.reward for e in outcome.episodes) == env_run[250]
+    assert outcome.first_success is not None
+
+
+def _score_by_timestep(level: str, steps: int, seed: int) -> dict[int, int]:
+    """The score of a plain run after every timestep (a level's step is one timestep)."""
+    from nace_cli.agent.config import AgentConfig
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+    target = open_target(level)
+    stepper = AgentRun(target.env, new_agent(target, AgentConfig(), seed), seed)
+    return {stepper.step().step: stepper.score for _ in range(steps)}
 
 
 def test_a_run_that_finished_nothing_late_scores_zero():
     from nace_cli.evaluation import RunOutcome
-    outcome = RunOutcome(1, 1, 100, [Episode(1, 1, 40, 1, 40, 0.9),
-                                     Episode(1, 1, 100, 2, 60, 0.0, finished=False)])
+    outcome = RunOutcome(1, 1, 100, [Episode(1, 1, 40, 1, 40, 0.9)])
     assert run_figure(outcome) == 0.0
+    assert run_figure(RunOutcome(1, 1, 100, [])) == 0.0  # not even one episode
+
+
+class _Scripted:
+    """An environment whose every step takes ``cost`` timesteps and pays 1, ending the
+    episode: to see what the evaluation counts at the end of the budget."""
+
+    def __init__(self, cost: int) -> None:
+        from nace_cli.world.env import EnvSpec
+        self.cost = cost
+        self.spec = EnvSpec("scripted", ("left", "right"), ("score",), (3, 3), (1, 1),
+                            True, True, None)
+
+    def _seen(self, **kw):
+        from nace_cli.world.env import Observation
+        return Observation(("   ", " @ ", "   "), (0, 0), (1, 1), (0,), **kw)
+
+    def reset(self, seed=None):
+        return self._seen(reward=0, episode_end=False, timesteps=0)
+
+    def step(self, action):
+        return self._seen(reward=1, episode_end=True, timesteps=self.cost, payoff=1.0)
+
+
+def test_the_action_that_overruns_the_budget_counts_for_nothing(monkeypatch):
+    from nace_cli import evaluation, targets
+    for cost, expected in ((3, [3, 6, 9]), (4, [4, 8])):  # a budget of 10 timesteps
+        target = targets.Target(_Scripted(cost), "scripted", episodic=True)
+        monkeypatch.setattr(evaluation, "check_target", lambda settings, target=target: target)
+        outcome = evaluation.evaluate_run(EvalSettings("scripted", timesteps=10, runs=1), 1)
+        assert [e.timestep for e in outcome.episodes] == expected
+        assert outcome.first_success == cost
+    target = targets.Target(_Scripted(12), "scripted", episodic=True)
+    monkeypatch.setattr(evaluation, "check_target", lambda settings: target)
+    outcome = evaluation.evaluate_run(EvalSettings("scripted", timesteps=10, runs=1), 1)
+    assert outcome.episodes == [] and outcome.first_success is None
+    assert outcome.late_reward == 0 and outcome.agent_steps == 1
 
 
 def test_the_learning_curve_averages_runs_per_bucket():
     episodes = [Episode(1, 1, 50, 1, 50, 0.5), Episode(1, 1, 90, 2, 40, 0.7),
-                Episode(2, 2, 80, 1, 80, 0.2), Episode(2, 2, 150, 2, 70, 0.8),
-                Episode(2, 2, 200, 3, 50, 0.0, finished=False)]
+                Episode(2, 2, 80, 1, 80, 0.2), Episode(2, 2, 150, 2, 70, 0.8)]
     first, second = learning_curve(episodes, bucket=100)
     assert (first.timestep, second.timestep) == (100, 200)
     assert first.mean == pytest.approx((0.6 + 0.2) / 2) and first.runs == 2
-    assert first.high - first.mean == pytest.approx(0.2)
+    # the sample standard deviation, as in the summary
+    assert first.high - first.mean == pytest.approx(statistics.stdev([0.6, 0.2]))
     assert second.mean == pytest.approx(0.8) and second.runs == 1
-    chart = "\n".join(text_chart({"a": [first, second]}))
-    assert "*" in chart and "timesteps" in chart and "a" in chart
+    assert second.low == second.high == pytest.approx(0.8)
+
+
+def test_the_learning_curve_of_reward_windows_sums_per_bucket_over_every_run():
+    episodes = [Episode(1, 1, 100, 0, 100, 3.0), Episode(1, 1, 200, 0, 100, 5.0),
+                Episode(2, 2, 100, 0, 100, 1.0), Episode(2, 2, 200, 0, 100, 0.0)]
+    first, = learning_curve(episodes, bucket=200)
+    assert first.timestep == 200 and first.mean == pytest.approx((8 + 1) / 2)
+    assert first.runs == 2
+
+
+def test_the_learning_curve_does_not_walk_empty_buckets():
+    episodes = [Episode(1, 1, 100, 1, 100, 0.5), Episode(1, 1, 10 ** 11, 2, 5, 0.9)]
+    points = learning_curve(episodes, bucket=100)
+    assert [p.timestep for p in points] == [100, 10 ** 11]
+    assert learning_curve([Episode(1, 1, 1, 1, 1, 1.0)], 100)[0].timestep == 100
+
+
+def _point(timestep, mean, spread=0.0, runs=1):
+    from nace_cli.evaluation import CurvePoint
+    return CurvePoint(timestep, mean, mean - spread, mean + spread, runs)
+
+
+def test_the_text_chart_scales_the_y_axis_to_the_data():
+    chart = text_chart({"a": [_point(100, 0.93), _point(200, 0.95), _point(300, 0.97)]})
+    rows = [line for line in chart if "|" in line]
+    marks = [next(y for y, line in enumerate(rows) if len(line) > x and line[x] == "*")
+             for x in (line_start(rows) + 0, line_start(rows) + 4, line_start(rows) + 8)]
+    # rising curve: the later points higher up, and far apart on a scaled axis
+    assert marks[0] > marks[1] > marks[2]
+    assert marks[0] - marks[2] >= len(rows) - 3
+    assert rows[0].split("|")[0].strip().startswith("0.97")
+
+
+def line_start(rows):
+    return rows[0].index("|") + 1
+
+
+def test_the_text_chart_fits_the_width():
+    many = [_point(100 * k, k / 500) for k in range(1, 501)]
+    chart = text_chart({"a": many, "b": many[:10]}, width=60)
+    assert max(len(line) for line in chart) <= 60
+    assert sum(line.count("*") for line in chart) > 10
+    assert max(len(line) for line in text_chart({"a": many[:5]}, width=80)) <= 80
 
 
 # --- nace eval ----------------------------------------------------------------------------
@@ -129,8 +221,7 @@ def test_eval_writes_one_row_per_episode_and_prints_the_summary(nace, tmp_path):
                   "--out", out)
     assert result.exit_code == 0, result.output
     rows = rows_of(out)
-    assert list(rows[0]) == ["run", "seed", "timestep", "episode", "length", "reward",
-                             "finished"]
+    assert list(rows[0]) == ["run", "seed", "timestep", "episode", "length", "reward"]
     assert {row["run"] for row in rows} == {"1", "2"}
     assert {row["seed"] for row in rows} == {"3", "4"}
     assert not list(out.parent.glob(".*.tmp"))  # the temporary file was renamed, not left
@@ -231,9 +322,40 @@ def test_plot_of_a_file_that_is_not_an_evaluation_is_one_line(nace, tmp_path):
 
 def test_read_csv_reads_what_eval_writes(tmp_path):
     from nace_cli.evaluation import RunOutcome, write_csv
-    episodes = [Episode(1, 5, 30, 1, 30, 0.73), Episode(1, 5, 50, 2, 20, 0.0, finished=False)]
-    write_csv([RunOutcome(1, 5, 50, episodes)], tmp_path / "r.csv")
-    assert read_csv(tmp_path / "r.csv") == episodes
+    episodes = [Episode(1, 5, 30, 1, 30, 0.73), Episode(1, 5, 50, 2, 20, 0.1234567),
+                Episode(2, 6, 7, 1, 7, 0.9619999999)]
+    write_csv([RunOutcome(1, 5, 50, episodes[:2]), RunOutcome(2, 6, 50, episodes[2:])],
+              tmp_path / "r.csv")
+    assert read_csv(tmp_path / "r.csv") == [Episode(1, 5, 30, 1, 30, 0.73),
+                                            Episode(1, 5, 50, 2, 20, 0.123457),
+                                            Episode(2, 6, 7, 1, 7, 0.962)]
+    assert "0.123457" in (tmp_path / "r.csv").read_text()
+
+
+def test_read_csv_names_line_and_column_of_a_bad_field(tmp_path):
+    path = tmp_path / "x.csv"
+    cases = [("1,1,soon,1,5,0.5", "x.csv:2:3: timestep 'soon' is not an integer"),
+             ("1,1,0,1,5,0.5", "x.csv:2:3: timestep 0 is less than 1"),
+             ("1,1,5,1,5,lots", "x.csv:2:6: reward 'lots' is not a number"),
+             ("1,1,5,1,5,nan", "x.csv:2:6: reward 'nan' is not a finite number"),
+             ("1,1,5,1,5", "x.csv:2: 5 fields, expected 6 (run,seed,timestep,episode,length,reward)")]
+    for row, message in cases:
+        path.write_text("run,seed,timestep,episode,length,reward\n" + row + "\n")
+        with pytest.raises(NaceError) as caught:
+            read_csv(path)
+        assert str(caught.value).endswith(message), str(caught.value)
+    # a byte-order mark and blank rows are fine; line numbers count the blank rows
+    path.write_bytes("\ufeffrun,seed,timestep,episode,length,reward\n1,1,5,1,5,0.5\n\n"
+                     "1,1,9,2,4,x\n".encode())
+    with pytest.raises(NaceError, match=r"x.csv:4:6: reward 'x'"):
+        read_csv(path)
+    # the older format with a finished column: 0 or 1, cut-off episodes left out
+    path.write_text("run,seed,timestep,episode,length,reward,finished\n"
+                    "1,1,5,1,5,0.5,1\n1,1,9,2,4,0.0,0\n")
+    assert read_csv(path) == [Episode(1, 1, 5, 1, 5, 0.5)]
+    path.write_text("run,seed,timestep,episode,length,reward,finished\n1,1,5,1,5,0.5,yes\n")
+    with pytest.raises(NaceError, match=r"x.csv:2:7: finished 'yes' is not 0 or 1"):
+        read_csv(path)
 
 
 # --- nace run on MiniGrid -----------------------------------------------------------------

@@ -222,7 +222,7 @@ def test_the_agent_learns_doorkey_within_a_few_hundred_timesteps():
     settings = EvalSettings("minigrid:MiniGrid-DoorKey-5x5-v0", timesteps=300, runs=1, seed=2)
     outcome = evaluate_run(settings, 1)
     assert outcome.first_success is not None and outcome.first_success < 100
-    assert sum(e.finished for e in outcome.episodes) >= 8
+    assert len(outcome.episodes) >= 8
     assert run_figure(outcome) > 0.9
-    late = [e for e in outcome.episodes if e.finished and e.timestep > 150]
+    late = [e for e in outcome.episodes if e.timestep > 150]
     assert all(e.reward > 0.85 for e in late)
