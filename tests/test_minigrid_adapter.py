@@ -226,3 +226,82 @@ def test_the_agent_learns_doorkey_within_a_few_hundred_timesteps():
     assert run_figure(outcome) > 0.9
     late = [e for e in outcome.episodes if e.timestep > 150]
     assert all(e.reward > 0.85 for e in late)
+
+
+def test_a_locked_door_opens_only_with_the_key_of_its_colour():
+    from minigrid.core.world_object import Key
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0")
+    world.reset(1)
+    door = find(world, "Y")
+    world.core.carrying = Key("red")
+    place(world, door[0], door[1] - 1, "right")
+    observation = world.step("right")
+    assert observation.timesteps == 1 and observation.agent == (door[0], door[1] - 1)
+    assert world.full_grid()[door[0]][door[1]] == "Y" and not observation.events
+    world.core.carrying = Key("yellow")
+    observation = world.step("right")
+    assert observation.timesteps == 2 and observation.agent == door
+    assert "opened the yellow door" in observation.events
+
+
+def test_a_closed_unlocked_door_opens_without_a_key():
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0")
+    world.reset(1)
+    door = find(world, "Y")
+    cell = world.core.grid.get(door[1], door[0])
+    cell.is_locked = False
+    place(world, door[0], door[1] - 1, "right")
+    assert world.full_grid()[door[0]][door[1]] == "+"
+    observation = world.step("right")
+    assert observation.timesteps == 2 and observation.agent == door
+    assert world.full_grid()[door[0]][door[1]] == "/"
+
+
+def _strange_ball():
+    from minigrid.core.world_object import Ball
+
+    class Strange(Ball):
+        def encode(self):
+            return (42, 9, 7)  # an object type and colour MiniGrid does not have
+    return Strange("red")
+
+
+def test_an_unknown_object_is_the_fallback_glyph_in_the_view_and_in_the_hands():
+    from nace_cli.adapters.minigrid import UNKNOWN_TYPE, carried_name
+    world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
+    world.reset(0)
+    world.core.grid.set(3, 1, _strange_ball())  # x 3, y 1: two cells right of the agent
+    observation = place(world, 1, 1, "right")
+    top, left = observation.origin
+    assert observation.window[1 - top][3 - left] == UNKNOWN_TYPE
+    world.core.carrying = _strange_ball()
+    observation = world.step("down")  # an unknown object is not picked up: set in its hands
+    assert observation.values[1] == 1 + CARRIED.index(UNKNOWN_TYPE)
+    assert carried_name(observation.values[1]) == "unknown object"
+    assert carried_name(len(CARRIED) + 5) == "unknown object" and carried_name(-3) == \
+        "unknown object"
+
+
+def test_unknown_door_states_and_colours_are_the_fallback_glyph():
+    from nace_cli.adapters.minigrid import colour_name
+    assert glyph_of(4, 4, 3) == "?" and glyph_of(4, 99, 2) == "?"
+    assert colour_name(99) == "unknown-coloured" and colour_name(4) == "yellow"
+
+
+def test_what_minigrid_prints_and_warns_stays_off_stdout(capsys):
+    import warnings
+    world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
+    world.reset(0)
+    real_step = world.env.step
+
+    def chatty_step(action):
+        print("Sampling rejected: unreachable object")
+        warnings.warn("gymnasium: this is deprecated", DeprecationWarning)
+        return real_step(action)
+    world.env.step = chatty_step
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a warning that got out would raise here
+        world.step("right")
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert "Sampling rejected" in captured.err

@@ -15,7 +15,8 @@ How things map (``docs/minigrid.md`` has the whole table):
   (the one it just left, or one it saw a moment ago) is reported too.
 - The action ``right`` turns the agent to face east (0, 1 or 2 turns), then, only where it can
   matter, picks up what lies ahead (hands empty and something to pick up) or toggles the door
-  ahead (a closed door, or a locked one while carrying a key), then steps forward. Every one of
+  ahead (a closed door, or a locked one while carrying the key of its colour), then steps
+  forward. Every one of
   those MiniGrid actions is an environment timestep and is counted in ``timesteps``.
 - The values are ``(score, carrying)``: +1 when MiniGrid pays a reward, -1 for stepping into
   lava; ``carrying`` is 0 for nothing, else ``1 + CARRIED.index(glyph)`` of the object held.
@@ -23,8 +24,11 @@ How things map (``docs/minigrid.md`` has the whole table):
 
 from __future__ import annotations
 
+import contextlib
 import difflib
-from typing import Any, Optional
+import sys
+import warnings
+from typing import Any, Iterator, Optional
 
 import numpy as np
 
@@ -52,8 +56,9 @@ UNKNOWN_TYPE = "?"
 PLAIN = {EMPTY: " ", WALL: "#", FLOOR: "_", BALL: "o", BOX: "x", GOAL: "*", LAVA: "~",
          AGENT: AGENT_GLYPH}
 """Glyphs of the object types whose colour does not change what they do."""
-CARRIED = COLOUR_LETTERS + "ox"
-"""What can be carried, by glyph: the keys of every colour, a ball, a box."""
+CARRIED = COLOUR_LETTERS + "ox" + UNKNOWN_TYPE
+"""What can be carried, by glyph: the keys of every colour, a ball, a box, and (last) an object
+this adapter does not know."""
 
 
 def glyph_of(kind: int, colour: int, state: int) -> str:
@@ -67,9 +72,14 @@ def glyph_of(kind: int, colour: int, state: int) -> str:
             return "/"
         if state == CLOSED:
             return "+"
-        return COLOUR_LETTERS[colour].upper() if 0 <= colour < len(COLOUR_LETTERS) \
-            else UNKNOWN_TYPE
+        if state == LOCKED and 0 <= colour < len(COLOUR_LETTERS):
+            return COLOUR_LETTERS[colour].upper()
+        return UNKNOWN_TYPE
     return PLAIN.get(kind, UNKNOWN_TYPE)
+
+
+def colour_name(colour: int) -> str:
+    return COLOURS[colour] if 0 <= colour < len(COLOURS) else "unknown-coloured"
 
 
 def legend() -> tuple[tuple[str, str], ...]:
@@ -87,14 +97,30 @@ def carried_name(code: int) -> str:
     """What a ``carrying`` value means, for people."""
     if code == 0:
         return "nothing"
+    if not 1 <= code <= len(CARRIED):
+        return dict(legend())[UNKNOWN_TYPE]
     return dict(legend()).get(CARRIED[code - 1], "something")
+
+
+@contextlib.contextmanager
+def quiet() -> Iterator[None]:
+    """Around MiniGrid's and gymnasium's own code: what they print (BabyAI's "Sampling
+    rejected") goes to stderr, so that stdout stays the command's (``--json``), and their
+    deprecation warnings are not shown."""
+    with contextlib.redirect_stdout(sys.stderr), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        warnings.filterwarnings("ignore", module=r"(gymnasium|minigrid)(\.|$)")
+        warnings.filterwarnings("ignore", message=r".*(gymnasium|gym\b|minigrid)")
+        yield
 
 
 def _modules():
     try:
-        import gymnasium
-        import minigrid  # noqa: F401  (importing it registers the environments)
-        from minigrid.minigrid_env import MiniGridEnv
+        with quiet():
+            import gymnasium
+            import minigrid  # noqa: F401  (importing it registers the environments)
+            from minigrid.minigrid_env import MiniGridEnv
     except ImportError:
         raise MissingExtraError("a minigrid: target", "minigrid") from None
     return gymnasium, MiniGridEnv
@@ -119,7 +145,8 @@ class MiniGridWorld:
                 " (ids look like MiniGrid-Empty-8x8-v0)"
             raise TargetError(f"no MiniGrid environment '{env_id}'{hint}")
         try:
-            self.env = gymnasium.make(env_id, disable_env_checker=True)
+            with quiet():
+                self.env = gymnasium.make(env_id, disable_env_checker=True)
         except Exception as error:  # a registered id whose constructor fails (missing arguments)
             raise TargetError(f"cannot make MiniGrid environment '{env_id}': {error}") from None
         self.core = self.env.unwrapped  # wrappers no longer pass attributes through
@@ -142,11 +169,12 @@ class MiniGridWorld:
     # --- the environment interface ---
     def reset(self, seed: Optional[int] = None) -> Observation:
         """A new episode; a seed restarts MiniGrid's generator (and the slip generator)."""
-        if seed is not None:
-            self.rng = np.random.default_rng([seed, 2])
-            observed, _ = self.env.reset(seed=int(seed))
-        else:
-            observed, _ = self.env.reset()
+        with quiet():
+            if seed is not None:
+                self.rng = np.random.default_rng([seed, 2])
+                observed, _ = self.env.reset(seed=int(seed))
+            else:
+                observed, _ = self.env.reset()
         self._image = observed["image"]
         self.score = 0
         self.steps = 0
@@ -166,7 +194,8 @@ class MiniGridWorld:
 
         def act(minigrid_action: int) -> None:
             nonlocal payoff, timesteps, terminated, truncated
-            observed, reward, terminated, truncated, _ = self.env.step(minigrid_action)
+            with quiet():
+                observed, reward, terminated, truncated, _ = self.env.step(minigrid_action)
             self._image = observed["image"]
             payoff += float(reward)
             timesteps += 1
@@ -179,15 +208,17 @@ class MiniGridWorld:
                 break
         if not (terminated or truncated):
             ahead = self._ahead()
-            carrying = core.carrying is not None
-            if ahead[0] in (KEY, BALL, BOX) and not carrying:
+            held = self._held()
+            if ahead[0] in (KEY, BALL, BOX) and held is None:
                 act(PICKUP)
                 if core.carrying is not None:
                     events.append(f"picked up {carried_name(self._carrying())}")
-            elif ahead[0] == DOOR and (ahead[2] == CLOSED or (ahead[2] == LOCKED and carrying)):
+            elif ahead[0] == DOOR and (ahead[2] == CLOSED or (
+                    ahead[2] == LOCKED and held is not None
+                    and held[:2] == (KEY, ahead[1]))):  # only the key of the door's colour
                 act(TOGGLE)
                 if self._ahead()[2] == OPEN:
-                    events.append(f"opened the {COLOURS[ahead[1]]} door")
+                    events.append(f"opened the {colour_name(ahead[1])} door")
         if not (terminated or truncated):
             act(FORWARD)
         reward = 0
@@ -216,12 +247,17 @@ class MiniGridWorld:
         x, y = self.core.agent_pos
         return int(y), int(x)
 
-    def _carrying(self) -> int:
+    def _held(self) -> Optional[tuple[int, int, int]]:
+        """The carried object, encoded ``(type, colour, state)``; None for empty hands."""
         held = self.core.carrying
+        return None if held is None else tuple(int(v) for v in held.encode())
+
+    def _carrying(self) -> int:
+        held = self._held()
         if held is None:
             return 0
-        glyph = glyph_of(*(int(v) for v in held.encode()))
-        return CARRIED.index(glyph) + 1 if glyph in CARRIED else len(CARRIED) + 1
+        glyph = glyph_of(*held)
+        return CARRIED.index(glyph if glyph in CARRIED else UNKNOWN_TYPE) + 1
 
     def _ahead(self) -> tuple[int, int, int]:
         """The encoded cell right in front of the agent, as its own view shows it."""
