@@ -245,11 +245,15 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
 
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Cancel what has not started and end the workers now, without waiting for their runs."""
-    workers = list((getattr(pool, "_processes", None) or {}).values())
+    processes = getattr(pool, "_processes", None) or {}  # the pool's own dict and thread:
+    manager = getattr(pool, "_executor_manager_thread", None)  # it forgets both on shutdown
     pool.shutdown(wait=False, cancel_futures=True)
+    workers = list(processes.values())
     for worker in workers:
         if worker.is_alive():
             worker.terminate()
+    if manager is not None:  # it sees the pool broken, and reaps the workers itself
+        manager.join()
     for worker in workers:
         worker.join()
 

@@ -387,3 +387,117 @@ def test_one_seed_fixes_a_slippery_minigrid_run(nace):
     steady = json.loads(nace("eval", EMPTY, "--timesteps", "150", "--runs", "1", "--seed", "2",
                              "--json").stdout)
     assert (steady["per_run"], steady["episodes"]) != (first["per_run"], first["episodes"])
+
+
+# --- output paths, errors, interrupts -----------------------------------------------------
+
+
+def test_eval_writes_nothing_to_stderr_when_all_goes_well_or_fails_early(nace, tmp_path):
+    result = nace("eval", "food", "--timesteps", "20", "--runs", "1")
+    assert result.exit_code == 0 and result.stderr == ""
+    result = nace("eval", "no-such-level", "--runs", "1")
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+    assert result.stderr.startswith("nace: error: ")
+
+
+def test_a_bad_eval_out_is_refused_before_any_run(nace, tmp_path, monkeypatch):
+    from nace_cli import evaluation
+    ran = []
+    monkeypatch.setattr(evaluation, "evaluate", lambda *a, **k: ran.append(1) or [])
+    (tmp_path / "x.csv").write_text("run,seed,timestep,episode,length,reward\n")
+    (tmp_path / "README.md").write_text("# keep me\n")
+    (tmp_path / "adir").mkdir()
+    line = assert_one_line_error(nace("eval", "food", "--out", "x.csv/y.csv"),
+                                 "x.csv is not a directory")
+    assert line == "nace: error: x.csv/y.csv: x.csv is not a directory"
+    assert_one_line_error(nace("eval", "food", "--out", "adir"), "adir", "is a directory")
+    assert_one_line_error(nace("eval", "food", "--out", "README.md"), "README.md",
+                          "not an evaluation CSV", "refusing to overwrite")
+    assert (tmp_path / "README.md").read_text() == "# keep me\n"
+    assert ran == []
+
+
+def test_the_summary_is_printed_even_when_writing_the_csv_fails(nace, tmp_path, monkeypatch):
+    from nace_cli import cli
+
+    def full_disk(outcomes, path):
+        raise NaceError("cannot write: No space left on device", path)
+    monkeypatch.setattr(cli, "write_csv", full_disk)
+    result = nace("eval", "food", "--timesteps", "20", "--runs", "1", "--out", "r.csv",
+                  "--json")
+    assert_one_line_error(result, "r.csv", "No space left")
+    figures = json.loads(result.stdout)
+    assert figures["runs"] == 1 and figures["csv"] is None
+
+
+def test_an_existing_evaluation_csv_is_overwritten(nace, tmp_path):
+    (tmp_path / "old.csv").write_text("run,seed,timestep,episode,length,reward,finished\n")
+    result = nace("eval", "food", "--timesteps", "120", "--runs", "1", "--out", "old.csv")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "old.csv").read_text().splitlines()[0] == \
+        "run,seed,timestep,episode,length,reward"
+
+
+def test_minigrid_without_an_id_is_one_line(nace):
+    line = assert_one_line_error(nace("eval", "minigrid:"), "needs an environment id")
+    assert "minigrid:MiniGrid-Empty-8x8-v0" in line
+
+
+def test_ctrl_c_in_the_parent_stops_the_workers_and_goes_on(monkeypatch):
+    import multiprocessing
+
+    def interrupt(run, done):
+        raise KeyboardInterrupt
+    settings = EvalSettings("food", timesteps=100_000, runs=4, seed=1)
+    with pytest.raises(KeyboardInterrupt):
+        evaluate(settings, jobs=2, on_progress=interrupt)
+    assert multiprocessing.active_children() == []  # stopped, not left running their runs
+
+
+def test_workers_leave_ctrl_c_to_the_parent():
+    import signal
+    from nace_cli.evaluation import _init_worker
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        _init_worker(None)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def test_eval_interrupted_exits_130_and_writes_nothing(nace, tmp_path, monkeypatch):
+    from nace_cli import cli
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli, "run_evaluation", interrupted)
+    result = nace("eval", "food", "--out", "r.csv")
+    assert result.exit_code == 130
+    assert result.stderr == "nace: interrupted; nothing written\n"
+    assert not (tmp_path / "r.csv").exists()
+
+
+def test_plot_out_checks_the_format_and_reports_the_real_file(nace, tmp_path):
+    write_rows(tmp_path / "a.csv", [(1, 1, 50, 1, 50, 0.5, 1)])
+    for bad in ("curves.xyz", "curves"):
+        line = assert_one_line_error(nace("plot", tmp_path / "a.csv", "--out", bad),
+                                     bad, ".png", ".svg")
+        assert "unsupported image format" in line
+    (tmp_path / "adir.png").mkdir()
+    assert_one_line_error(nace("plot", tmp_path / "a.csv", "--out", "adir.png"),
+                          "is a directory")
+    assert_one_line_error(nace("plot", tmp_path / "a.csv", "--out", "a.csv/c.png"),
+                          "a.csv is not a directory")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "adir.png"]
+
+
+def test_plot_writes_an_svg_atomically_without_pyplot(nace, tmp_path):
+    pytest.importorskip("matplotlib")
+    import sys
+    write_rows(tmp_path / "a.csv", [(1, 1, 50, 1, 50, 0.5, 1), (1, 1, 150, 2, 100, 0.7, 1)])
+    result = nace("plot", tmp_path / "a.csv", "--out", tmp_path / "figs" / "c.svg")
+    assert result.exit_code == 0, result.output
+    assert result.stdout == f"curves saved to {tmp_path / 'figs' / 'c.svg'}\n"
+    assert (tmp_path / "figs" / "c.svg").read_text().lstrip().startswith("<?xml")
+    assert [p.name for p in (tmp_path / "figs").iterdir()] == ["c.svg"]
+    assert "matplotlib.pyplot" not in sys.modules
