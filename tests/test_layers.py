@@ -3,11 +3,13 @@ interface and no third-party environment; only adapters do, and only when used."
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "nace_cli"
+FORBIDDEN = ("rich", "typer", "gymnasium", "minigrid", "matplotlib")
 
 
 def test_world_agent_and_evaluation_import_no_ui_and_no_minigrid():
@@ -20,9 +22,38 @@ def test_world_agent_and_evaluation_import_no_ui_and_no_minigrid():
     assert out == "[]"
 
 
-def test_world_and_agent_never_mention_the_adapters():
+def imported_modules(source: str) -> set[str]:
+    """Every module an ``import`` or ``from ... import`` names, anywhere in the code (inside
+    functions too), and what ``importlib.import_module`` / ``__import__`` get as a literal."""
+    names = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+        elif isinstance(node, ast.Call) and node.args and \
+                isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
+            function = node.func
+            called = function.attr if isinstance(function, ast.Attribute) else \
+                getattr(function, "id", "")
+            if called in ("import_module", "__import__"):
+                names.add(node.args[0].value)
+    return names
+
+
+def test_the_checker_sees_imports_inside_functions():
+    source = "def f():\n    import rich.console\n    from matplotlib import pyplot\n"
+    assert {"rich.console", "matplotlib"} <= imported_modules(source)
+    assert "typer" in imported_modules("import importlib\nimportlib.import_module('typer')\n")
+
+
+def test_world_and_agent_import_no_ui_and_no_environment_package():
+    checked = 0
     for folder in ("world", "agent"):
-        for source in (PACKAGE / folder).glob("*.py"):
-            text = source.read_text(encoding="utf-8")
-            for word in ("adapters", "minigrid", "gymnasium"):
-                assert word not in text, (source.name, word)
+        for source in sorted((PACKAGE / folder).rglob("*.py")):
+            for name in imported_modules(source.read_text(encoding="utf-8")):
+                top = name.split(".")[0]
+                assert top not in FORBIDDEN, (source.relative_to(PACKAGE), name)
+                assert not name.startswith("nace_cli.adapters"), (source.name, name)
+            checked += 1
+    assert checked >= 10

@@ -1,9 +1,9 @@
 """Run the paper's MiniGrid table (8 environments, 10 runs of 1,000 timesteps each, from no
 knowledge) and print it beside the paper's NACE and the original system's numbers.
 
-    python benchmarks/minigrid.py                       # the whole table, horizon 100
-    python benchmarks/minigrid.py --horizon 8           # the paper's short-horizon study
-    python benchmarks/minigrid.py --envs DoorKey-6x6 --runs 3 --jobs 2
+    python benchmarks/minigrid_table.py                 # the whole table, default horizon
+    python benchmarks/minigrid_table.py --horizon 8     # the paper's short-horizon study
+    python benchmarks/minigrid_table.py --envs DoorKey-6x6 BabyAI-GoToLocal-v0 --runs 3
 
 Needs the minigrid extra: pip install ".[minigrid]".
 """
@@ -11,15 +11,13 @@ Needs the minigrid extra: pip install ".[minigrid]".
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
-from pathlib import Path
 
-# this file's folder comes first on the import path, and this file would shadow the package
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
-
-from nace_cli.agent.config import AgentConfig  # noqa: E402
-from nace_cli.evaluation import EvalSettings, evaluate, summarise  # noqa: E402
+from nace_cli.agent.config import AgentConfig
+from nace_cli.errors import NaceError
+from nace_cli.evaluation import EvalSettings, run_evaluation
 
 ENVIRONMENTS = ("DistShift2", "LavaGapS7", "SimpleCrossingS11N5", "Unlock", "Empty-8x8",
                 "DoorKey-8x8", "DoorKey-6x6", "Empty-16x16")
@@ -29,10 +27,28 @@ TARGETS = {"DistShift2": 0.93, "LavaGapS7": 0.85, "SimpleCrossingS11N5": 0.90, "
 ORIGINAL = {"DistShift2": 0.87, "LavaGapS7": 0.74, "SimpleCrossingS11N5": 0.88, "Unlock": 0.89,
             "Empty-8x8": 0.84, "DoorKey-8x8": 0.91, "Empty-16x16": 0.91}
 """The original system, measured with 1 or 2 runs each (second half of 1,000 timesteps)."""
-PAPER = {100: {"DistShift2": 0.93, "DoorKey-8x8": 0.92, "Empty-16x16": 0.91,
+PAPER = {AgentConfig.horizon: {"DistShift2": 0.93, "DoorKey-8x8": 0.92, "Empty-16x16": 0.91,
                "DoorKey-6x6": 0.93},
          8: {"DoorKey-8x8": 0.48, "Empty-16x16": 0.41, "DoorKey-6x6": 0.93}}
 """The paper's NACE: DistShift2 from section 4, the rest from its planning-horizon table."""
+
+
+FAMILIES = ("MiniGrid-", "BabyAI-")
+VERSION = re.compile(r"-v\d+$")
+
+
+def env_id_of(name: str) -> str:
+    """A full id from a short name: ``DoorKey-8x8`` is ``MiniGrid-DoorKey-8x8-v0``; ids of a
+    family (``BabyAI-GoToLocal-v0``) and versioned names are kept as they are."""
+    if not name.startswith(FAMILIES):
+        name = f"MiniGrid-{name}"
+    return name if VERSION.search(name) else f"{name}-v0"
+
+
+def short_name(env_id: str) -> str:
+    """``MiniGrid-DoorKey-8x8-v0`` is ``DoorKey-8x8``; other families keep their prefix."""
+    name = VERSION.sub("", env_id)
+    return name[len("MiniGrid-"):] if name.startswith("MiniGrid-") else name
 
 
 def main(argv: list[str]) -> None:
@@ -45,6 +61,16 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--horizon", type=int, default=AgentConfig.horizon)
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args(argv)
+    env_ids = [env_id_of(name) for name in args.envs]
+    try:
+        from nace_cli.adapters.minigrid import environment_ids
+        known = set(environment_ids())
+    except NaceError as error:
+        parser.error(str(error))
+    unknown = [env_id for env_id in env_ids if env_id not in known]
+    if unknown:
+        parser.error(f"no MiniGrid environment {', '.join(unknown)}")
+    default = args.horizon == AgentConfig.horizon
     config = AgentConfig(horizon=args.horizon)
     print(f"{args.runs} runs x {args.timesteps} timesteps, seeds {args.seed}.."
           f"{args.seed + args.runs - 1}, horizon {args.horizon}, {args.jobs} jobs; "
@@ -53,22 +79,19 @@ def main(argv: list[str]) -> None:
               f"{'paper':>6} {'original':>8} {'1st success':>11} {'episodes':>8} {'wall s':>7}")
     print(header)
     started = time.perf_counter()
-    for name in args.envs:
-        env_id = name if name.startswith("MiniGrid-") else f"MiniGrid-{name}-v0"
-        short = env_id[len("MiniGrid-"):-len("-v0")]
+    for env_id in env_ids:
+        short = short_name(env_id)
         settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, args.seed,
                                 config)
-        tick = time.perf_counter()
-        outcomes = evaluate(settings, jobs=args.jobs)
-        s = summarise(settings, outcomes, time.perf_counter() - tick)
+        s = run_evaluation(settings, jobs=args.jobs).summary
 
         def figure(table: dict) -> str:
             return f"{table[short]:.2f}" if short in table else "-"
         first = f"{s.first_success:.0f}" if s.first_success is not None else "-"
         print(f"{short:22} {s.mean:6.3f} {s.std:6.3f} {min(s.per_run):6.3f} "
-              f"{figure(TARGETS) if args.horizon == 100 else '-':>7} "
+              f"{figure(TARGETS) if default else '-':>7} "
               f"{figure(PAPER.get(args.horizon, {})):>6} "
-              f"{figure(ORIGINAL) if args.horizon == 100 else '-':>8} {first:>11} "
+              f"{figure(ORIGINAL) if default else '-':>8} {first:>11} "
               f"{s.episodes:8.1f} {s.seconds:7.1f}", flush=True)
     print(f"total wall time {time.perf_counter() - started:.0f} s")
 
