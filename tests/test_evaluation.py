@@ -501,3 +501,14 @@ def test_plot_writes_an_svg_atomically_without_pyplot(nace, tmp_path):
     assert (tmp_path / "figs" / "c.svg").read_text().lstrip().startswith("<?xml")
     assert [p.name for p in (tmp_path / "figs").iterdir()] == ["c.svg"]
     assert "matplotlib.pyplot" not in sys.modules
+
+
+def test_reward_windows_are_the_same_file_with_two_jobs(nace, tmp_path):
+    for jobs in (1, 2):
+        result = nace("eval", "food", "--timesteps", "150", "--runs", "2", "--jobs", jobs,
+                      "--out", f"jobs{jobs}.csv", "--json")
+        assert result.exit_code == 0, result.output
+        assert json.loads(result.stdout)["episodic"] is False
+    text = (tmp_path / "jobs1.csv").read_text()
+    assert text == (tmp_path / "jobs2.csv").read_text()
+    assert [row["timestep"] for row in rows_of(tmp_path / "jobs1.csv")] == ["100", "150"] * 2
