@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from nace_cli import atomic
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Focus, Knowledge
@@ -147,7 +148,7 @@ def test_a_failed_save_keeps_the_old_file_and_cleans_up(tmp_path, learned, monke
     def no_rename(source, target):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(knowledge_file.os, "replace", no_rename)
+    monkeypatch.setattr(atomic.os, "replace", no_rename)
     with pytest.raises(KnowledgeError) as error:
         save(learned, path)
     assert str(path) in str(error.value)

@@ -4,7 +4,6 @@ shaped it) as versioned JSON, written atomically and read with every field check
 from __future__ import annotations
 
 import json
-import os  # noqa: F401  (the atomic write goes through os; tests patch it here)
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
