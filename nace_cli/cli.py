@@ -355,7 +355,7 @@ def eval_command(
     target: str = typer.Argument(..., help=TARGET_HELP),
     timesteps: int = typer.Option(1000, min=1, help="Environment timesteps per run."),
     runs: int = typer.Option(10, min=1, help="Independent runs, each from no knowledge."),
-    seed: int = typer.Option(1, help="Seed of the first run; run k uses SEED + k - 1."),
+    seed: int = typer.Option(1, min=0, help="Seed of the first run; run k uses SEED + k - 1."),
     jobs: int = typer.Option(1, min=1, help="Runs at a time, in separate processes; the "
                                             "numbers do not depend on it."),
     out: Optional[Path] = typer.Option(

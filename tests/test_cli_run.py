@@ -350,6 +350,7 @@ def test_the_agent_options_reach_its_config(nace, tmp_path):
     (["run", "food", "--bogus"], ["No such option: --bogus"]),
     (["run", "food", "--steps", "0"], ["--steps"]),
     (["run", "food", "--seed", "-1"], ["--seed"]),
+    (["eval", "food", "--seed", "-1"], ["--seed"]),
     (["nonsense"], ["nonsense"]),
 ])
 def test_misused_options_are_one_line_and_exit_2(args, words, capsys):
