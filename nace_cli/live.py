@@ -333,6 +333,7 @@ def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
         rules=len(agent.knowledge.rules), steps_per_second=result.steps_per_second,
         world=tuple(world()) if world else belief, belief=belief,
         predicted=tuple(agent.rows_of(predicted)), legend=legend, events=last_events,
+        value_labels=value_labels(env.spec),
         episode=result.episodes, timesteps=result.timesteps, certainty=decision.certainty,
         window=window,
         predicted_title=title, rule_lines=rule_lines.lines(agent.knowledge, RULES_SHOWN),
@@ -352,7 +353,12 @@ def plain_snapshot(stepper: AgentRun) -> RunSnapshot:
         world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
         predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
         events=report.outcome.events, episode=stepper.result.episodes,
+        value_labels=value_labels(env.spec),
         timesteps=stepper.result.timesteps)
+
+
+def value_labels(spec) -> dict[tuple[str, int], str]:
+    return {(name, value): label for name, value, label in spec.value_labels}
 
 
 def _outlook(predicted: Optional[Prediction]) -> str:

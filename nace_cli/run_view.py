@@ -10,7 +10,7 @@ predicted map goes first, then the world.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping, Optional, Sequence
 
 from rich.console import Group, RenderableType
@@ -71,6 +71,8 @@ class RunSnapshot:
     window: Optional[tuple[int, int, int, int]] = None
     """The agent's view as ``(top, left, height, width)`` on the map, highlighted in its map."""
     predicted_title: str = "plan ends in"
+    value_labels: Mapping[tuple[str, int], str] = field(default_factory=dict)
+    """What a value means where it is a code: ``(name, value) -> label``."""
     rule_lines: tuple[RuleLine, ...] = ()
     log: tuple[str, ...] = ()
     """The latest event log lines, oldest first."""
@@ -86,7 +88,7 @@ def plan_arrows(plan: Sequence[str], most: int = 40) -> str:
 
 def header_line(snapshot: RunSnapshot) -> str:
     """The header as one line of plain text."""
-    inventory = " ".join(f"{name} {value}" for name, value in
+    inventory = " ".join(f"{name} {value_text(snapshot, name, value)}" for name, value in
                          zip(snapshot.value_names[1:], snapshot.values[1:]))
     episode = f"  episode {snapshot.episode}" if snapshot.episode > 1 else ""
     if snapshot.timesteps is not None and snapshot.timesteps != snapshot.step:
@@ -97,6 +99,11 @@ def header_line(snapshot: RunSnapshot) -> str:
             + (f"  {inventory}" if inventory else "")
             + f"  {snapshot.behaviour}{certainty}  plan {plan_arrows(snapshot.plan) or '-'}"
             + f"  rules {snapshot.rules}  {snapshot.steps_per_second:.0f} steps/s")
+
+
+def value_text(snapshot: RunSnapshot, name: str, value: int) -> str:
+    """A value as a person reads it: its label where it is a code, else the number."""
+    return snapshot.value_labels.get((name, value), str(value))
 
 
 def header(snapshot: RunSnapshot) -> Text:
@@ -112,7 +119,7 @@ def header(snapshot: RunSnapshot) -> Text:
         text.append(str(snapshot.episode), "bold")
     for name, value in zip(snapshot.value_names, (snapshot.score,) + snapshot.values[1:]):
         text.append(f"  {name} ", "dim")
-        text.append(str(value), "bold")
+        text.append(value_text(snapshot, name, value), "bold")
     text.append("  ")
     text.append(snapshot.behaviour, "bold reverse")
     if snapshot.certainty is not None:

@@ -90,6 +90,9 @@ def test_the_header_shows_every_field():
     assert "timesteps" not in first  # as many as steps: not worth a word
     turned = draw(live_frame(snapshot(timesteps=31))).splitlines()[0]
     assert "step 12 (31 timesteps)" in turned
+    labelled = snapshot(value_names=("score", "carrying"), value_labels={("carrying", 1): "a key"})
+    assert "carrying a key" in draw(live_frame(labelled)).splitlines()[0]
+    assert "carrying a key" in plain_frame(labelled).splitlines()[0]
 
 
 def test_the_three_maps_stand_side_by_side_glyph_for_glyph():

@@ -124,6 +124,9 @@ def test_the_key_becomes_the_inventory_and_opens_the_door_of_its_colour():
     assert all(isinstance(v, int) and not hasattr(v, "dtype") for v in observation.values)
     assert observation.agent == key and world.full_grid()[key[0]][key[1]] == " "
     assert "picked up yellow key" in observation.events
+    labels = {(name, value): label for name, value, label in world.spec.value_labels}
+    assert labels[("carrying", observation.values[1])] == "yellow key"
+    assert labels[("carrying", 0)] == "nothing"
     # stand left of the door facing it: a toggle with the key opens it, and the agent walks in
     place(world, door[0], door[1] - 1, "right")
     observation = world.step("right")

@@ -159,7 +159,9 @@ class MiniGridWorld:
             name=env_id, actions=ACTIONS, value_names=("score", "carrying"),
             map_shape=(int(self.core.height), int(self.core.width)),
             view=(int(self.core.agent_view_size) - 1,) * 2,
-            symmetric=True, action_independent=True, objective=None, glyph_names=legend())
+            symmetric=True, action_independent=True, objective=None, glyph_names=legend(),
+            value_labels=tuple(("carrying", code, carried_name(code))
+                               for code in range(len(CARRIED) + 1)))
         self.score = 0
         self.steps = 0
         """MiniGrid timesteps in this episode."""

@@ -28,6 +28,9 @@ class EnvSpec:
     """A desired arrangement: glyph, second glyph, offset ``(drow, dcol)`` of the second."""
     glyph_names: tuple[tuple[str, str], ...] = ()
     """``(glyph, object name)`` pairs, for people reading the agent's rules."""
+    value_labels: tuple[tuple[str, int, str], ...] = ()
+    """``(value name, value, what it means)``, for people, where a value is a code (what is
+    carried) rather than a count."""
 
 
 @dataclass(frozen=True)
