@@ -8,10 +8,9 @@ import re
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from nace_cli.agent import knowledge_file
-from nace_cli.cli import app
+from cli_errors import assert_one_line_error
 
 SUMMARY_KEYS = {"level", "seed", "steps", "score", "inventory", "rules", "seconds",
                 "steps_per_second", "behaviours"}
@@ -22,17 +21,6 @@ RULE_LINE = re.compile(
     r"\((\d\.\d\d), (\d\.\d\d)\) w\+=(\d+) w-=(\d+)$")
 
 
-@pytest.fixture
-def nace(tmp_path, monkeypatch):
-    """Run `nace ARGS...` in a fresh directory; returns the result."""
-    monkeypatch.chdir(tmp_path)
-    for name in ("FORCE_COLOR", "TTY_COMPATIBLE", "TTY_INTERACTIVE", "CLICOLOR_FORCE"):
-        monkeypatch.delenv(name, raising=False)
-    runner = CliRunner()
-
-    def invoke(*args: str):
-        return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "120"})
-    return invoke
 
 
 def run_json(nace, *args: str) -> dict:
@@ -45,14 +33,6 @@ def run_json(nace, *args: str) -> dict:
     return figures
 
 
-def assert_one_line_error(result, *words: str) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.output, result.exception)
-    assert "Traceback" not in result.output
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    for word in words:
-        assert word in lines[0]
-    return lines[0]
 
 
 # --- nace run ------------------------------------------------------------------------------

@@ -9,9 +9,8 @@ import json
 import statistics
 
 import pytest
-from typer.testing import CliRunner
 
-from nace_cli.cli import app
+from cli_errors import assert_one_line_error
 from nace_cli.errors import NaceError
 from nace_cli.evaluation import (EvalSettings, Episode, evaluate, learning_curve, read_csv,
                                  run_figure, summarise)
@@ -23,26 +22,8 @@ needs_minigrid = pytest.mark.skipif(
 EMPTY = "minigrid:MiniGrid-Empty-5x5-v0"
 
 
-@pytest.fixture
-def nace(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    for name in ("FORCE_COLOR", "TTY_COMPATIBLE", "TTY_INTERACTIVE", "CLICOLOR_FORCE"):
-        monkeypatch.delenv(name, raising=False)
-    runner = CliRunner()
-
-    def invoke(*args):
-        return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "120"})
-    return invoke
 
 
-def assert_one_line_error(result, *words: str) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.output, result.exception)
-    assert "Traceback" not in result.output
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
-    return lines[0]
 
 
 def rows_of(path) -> list[dict]:
