@@ -202,11 +202,11 @@ def run_command(
     console = Console(stderr=json_output)
     stepper = setup.stepper
     if json_output:
-        _run_steps(stepper, steps)
+        stepper.run(steps)
     elif headless:
         _with_progress(console, stepper, steps)
     elif not console.is_terminal:
-        _run_steps(stepper, steps, lambda: typer.echo(plain_frame(plain_snapshot(stepper))))
+        stepper.run(steps, lambda _: typer.echo(plain_frame(plain_snapshot(stepper))))
     else:
         _watch(console, stepper, setup, steps=steps, delay=delay, paused=False)
     result = stepper.finish()
@@ -266,16 +266,6 @@ def step_command(
         raise typer.Exit(130)
 
 
-def _run_steps(stepper: AgentRun, steps: int, after: Optional[Callable[[], None]] = None) -> None:
-    try:
-        for _ in range(steps):
-            stepper.step()
-            if after is not None:
-                after()
-    except KeyboardInterrupt:
-        stepper.result.interrupted = True
-
-
 def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional[int],
            delay: float, paused: bool) -> None:
     """The live view; with a keyboard on stdin, also its keys. Ctrl-C ends it as a quit."""
@@ -284,7 +274,7 @@ def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional
               save=setup.save, keep_last_frame=not paused).loop()
 
     try:
-        if _interactive(sys.stdin):
+        if terminal.is_terminal(sys.stdin):
             with terminal.raw_keys(sys.stdin) as keys:
                 watch(keys)
         else:
@@ -293,21 +283,13 @@ def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional
         stepper.result.interrupted = True
 
 
-def _interactive(stream) -> bool:
-    try:
-        return stream.isatty()
-    except (AttributeError, ValueError):
-        return False
-
-
 def _with_progress(console: Console, stepper: AgentRun, steps: int) -> None:
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
                   console=console, transient=True) as progress:
         task = progress.add_task(stepper.env.spec.name, total=steps, score=0)
-        _run_steps(stepper, steps,
-                   lambda: progress.update(task, completed=stepper.result.steps,
-                                           score=stepper.score))
+        stepper.run(steps, lambda report: progress.update(task, completed=report.step,
+                                                          score=report.score))
 
 
 @app.command("rules")

@@ -14,6 +14,7 @@ from rich.console import Console
 from rich.live import Live
 
 from nace_cli import terminal
+from nace_cli.agent.agent import Decision
 from nace_cli.agent.hypothesizer import Knowledge
 from nace_cli.agent.predictor import Prediction
 from nace_cli.agent.rules import Rule
@@ -299,13 +300,15 @@ class Watch:
                            interactive=self.keys is not None)
 
 
-def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
-                state: Optional[ViewState] = None, interactive: bool = False) -> RunSnapshot:
+def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: Optional[RuleLines],
+                state: Optional[ViewState] = None, interactive: bool = False,
+                decision: Optional[Decision] = None) -> RunSnapshot:
     """What a frame shows of ``run`` now: the world, the agent's map, and what the agent will
-    do next, with its plan's end (or the plan step or imagined action ``state`` asks for)."""
+    do next (or ``decision``), with its plan's end (or the plan step or imagined action
+    ``state`` asks for); the rules only given ``rule_lines``."""
     state = state or ViewState()
     env, agent, result = run.env, run.agent, run.result
-    decision = run.next_decision()
+    decision = decision or run.next_decision()
     predicted: Optional[Prediction] = decision.final
     title = "plan ends in"
     if state.imagined is not None:
@@ -336,25 +339,16 @@ def snapshot_of(run: AgentRun, legend: dict[str, str], rule_lines: RuleLines,
         value_labels=value_labels(env.spec),
         episode=result.episodes, timesteps=result.timesteps, certainty=decision.certainty,
         window=window,
-        predicted_title=title, rule_lines=rule_lines.lines(agent.knowledge, RULES_SHOWN),
+        predicted_title=title,
+        rule_lines=rule_lines.lines(agent.knowledge, RULES_SHOWN) if rule_lines else (),
         log=tuple(list(run.log)[-8:]), message=state.message, bindings=bindings)
 
 
 def plain_snapshot(stepper: AgentRun) -> RunSnapshot:
     """A text frame of the step just taken: the world and map after it, the plan it
     followed."""
-    report, env, agent = stepper.last, stepper.env, stepper.agent
-    decision = report.decision
-    return RunSnapshot(
-        level=env.spec.name, step=report.step, score=report.score,
-        value_names=env.spec.value_names, values=report.observation.values,
-        behaviour=decision.behaviour, plan=decision.plan, rules=len(agent.knowledge.rules),
-        steps_per_second=stepper.result.steps_per_second,
-        world=tuple(env.render_rows()), belief=tuple(agent.belief.rows()),
-        predicted=tuple(agent.rows_of(decision.final)), legend=dict(env.spec.glyph_names),
-        events=report.outcome.events, episode=stepper.result.episodes,
-        value_labels=value_labels(env.spec),
-        timesteps=stepper.result.timesteps)
+    return snapshot_of(stepper, dict(stepper.env.spec.glyph_names), None,
+                       decision=stepper.last.decision)
 
 
 def value_labels(spec) -> dict[tuple[str, int], str]:

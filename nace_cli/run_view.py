@@ -88,17 +88,7 @@ def plan_arrows(plan: Sequence[str], most: int = 40) -> str:
 
 def header_line(snapshot: RunSnapshot) -> str:
     """The header as one line of plain text."""
-    inventory = " ".join(f"{name} {value_text(snapshot, name, value)}" for name, value in
-                         zip(snapshot.value_names[1:], snapshot.values[1:]))
-    episode = f"  episode {snapshot.episode}" if snapshot.episode > 1 else ""
-    if snapshot.timesteps is not None and snapshot.timesteps != snapshot.step:
-        episode = f" ({snapshot.timesteps} timesteps)" + episode
-    certainty = (f"  certainty {snapshot.certainty:.2f}" if snapshot.certainty is not None
-                 else "")
-    return (f"{snapshot.level}  step {snapshot.step}{episode}  score {snapshot.score}"
-            + (f"  {inventory}" if inventory else "")
-            + f"  {snapshot.behaviour}{certainty}  plan {plan_arrows(snapshot.plan) or '-'}"
-            + f"  rules {snapshot.rules}  {snapshot.steps_per_second:.0f} steps/s")
+    return header(snapshot).plain.replace("\n", "  ")
 
 
 def value_text(snapshot: RunSnapshot, name: str, value: int) -> str:

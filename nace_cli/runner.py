@@ -158,6 +158,16 @@ class AgentRun:
             log.append(f"step {number}: forgot {learned.forgotten[0].notation()}"
                        + (f" (+{more} more)" if more else ""))
 
+    def run(self, steps: int, on_step: Optional[Callable[[StepReport], None]] = None) -> None:
+        """Take ``steps`` steps of the agent's own; Ctrl-C ends them, and the result says so."""
+        try:
+            for _ in range(steps):
+                report = self.step()
+                if on_step is not None:
+                    on_step(report)
+        except KeyboardInterrupt:
+            self.result.interrupted = True
+
     def finish(self) -> RunResult:
         """The run's figures; the score includes the episode still going on."""
         self.result.score += self._episode_score
@@ -172,13 +182,7 @@ def run(env: Environment, agent: NaceAgent, steps: int, seed: int,
     ``seconds`` counts the agent's and the world's time, not what ``on_step`` spends.
     """
     stepper = AgentRun(env, agent, seed)
-    try:
-        for _ in range(steps):
-            report = stepper.step()
-            if on_step is not None:
-                on_step(report)
-    except KeyboardInterrupt:
-        stepper.result.interrupted = True
+    stepper.run(steps, on_step)
     return stepper.finish()
 
 

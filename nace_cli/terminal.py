@@ -32,15 +32,18 @@ _NAMED = {"\r": "enter", "\n": "enter", " ": "space", "\t": "tab", "\x7f": "back
 _IFLAG, _LFLAG, _CC = 0, 3, 6
 
 
+def is_terminal(stream: TextIO) -> bool:
+    """Whether ``stream`` is an interactive terminal."""
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):  # closed, or not a real file
+        return False
+
+
 def require_terminal(*streams: TextIO, command: str = "nace play") -> None:
     """Raise a NaceError unless every stream is an interactive terminal."""
-    for stream in streams:
-        try:
-            interactive = stream.isatty()
-        except (AttributeError, ValueError):  # closed, or not a real file
-            interactive = False
-        if not interactive:
-            raise NaceError(f"{command} needs an interactive terminal")
+    if not all(is_terminal(stream) for stream in streams):
+        raise NaceError(f"{command} needs an interactive terminal")
 
 
 @contextmanager
