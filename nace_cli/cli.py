@@ -103,6 +103,9 @@ WORLD_CURIOSITY = typer.Option(
 ENCOUNTER_CURIOSITY = typer.Option(
     True, "--encounter-curiosity/--no-encounter-curiosity",
     help="Be curious about the world's changes where the agent stands in their way.")
+PAID_SHORTCUTS = typer.Option(
+    True, "--paid-shortcuts/--no-paid-shortcuts",
+    help="Go to a gain through a certain loss when the steps saved are worth more.")
 SLIPPERY = typer.Option(None, min=0.0, max=1.0,
                         help="Probability that an action is replaced by a random one.")
 ROTATIONS = typer.Option(None, "--rotations/--no-rotations",
@@ -184,6 +187,7 @@ def run_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
     action_independence: Optional[bool] = ACTION_INDEPENDENCE,
@@ -239,6 +243,7 @@ def step_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
     action_independence: Optional[bool] = ACTION_INDEPENDENCE,
@@ -349,6 +354,7 @@ def eval_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
     action_independence: Optional[bool] = ACTION_INDEPENDENCE,

@@ -91,6 +91,19 @@ def test_the_agent_goes_to_meet_the_pong_ball_and_learns_to_catch_it():
     assert result.events["catch"] > result.events.get("ball missed", 0)
 
 
+def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():
+    # measured (300 steps, seed 2): 44 points with paid shortcuts, 4 fences crossed; 34 points
+    # without, 1 fence crossed (the one curiosity tried)
+    level = resolve_level("electric-fences")
+    results = {}
+    for paid in (True, False):
+        env, agent = prepare(level, AgentConfig(paid_shortcuts=paid), seed=2)
+        results[paid] = run(env, agent, 300, seed=2)
+    assert results[False].events["fence taken"] == 1
+    assert results[True].events["fence taken"] >= 3
+    assert results[True].score >= 40 > results[False].score
+
+
 def test_knowledge_carries_over_to_a_new_run():
     # measured: after 150 steps of seed 0, seeds 1-3 find food at step 11, 9, 9 (a fresh agent:
     # 14, 22, 22)

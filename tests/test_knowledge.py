@@ -38,6 +38,7 @@ def hand_made() -> SavedKnowledge:
     knowledge.rules = {door: Evidence(7, 2), food: Evidence(20, 0), placed: Evidence(1, 0)}
     knowledge.forgotten = {Rule("down", (0, 0), ((-1, 0, "x"), (0, 0, "o")), "x", 0, (0, 0)):
                            Evidence(1, 5)}
+    knowledge.losses_end_episodes = True
     focus = Focus()
     focus.members = {"x": 12, "v": 3, "f": 0}
     focus.self_counts = {"x": 40, " ": 1}
@@ -66,6 +67,7 @@ def test_save_then_load_gives_back_what_was_saved(tmp_path, learned, which):
     assert back.focus.members == saved.focus.members
     assert back.focus.self_counts == saved.focus.self_counts
     assert back.focus.value == saved.focus.value
+    assert back.knowledge.losses_end_episodes == saved.knowledge.losses_end_episodes
     assert back.saved  # a time stamp
     # and once more: a loaded file saves to the same content
     again = tmp_path / "again.json"
@@ -295,6 +297,7 @@ def test_a_malformed_rule_entry(tmp_path, learned, case):
     ({"steps": -4}, ['"steps"']),
     ({"steps": "ten"}, ['"steps"']),
     ({"level": 5}, ['"level"']),
+    ({"losses_end_episodes": "yes"}, ['"losses_end_episodes"']),
 ])
 def test_other_malformed_fields(tmp_path, learned, change, words):
     data = valid_json(learned)

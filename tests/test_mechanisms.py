@@ -5,14 +5,16 @@ from __future__ import annotations
 import textwrap
 
 import numpy as np
+import pytest
 
+from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
 from nace_cli.agent.observer import observe
 from nace_cli.agent.predictor import Prediction, Predictor
 from nace_cli.agent.rules import Rule
 from nace_cli.agent.state import PAD, Belief, Codebook
-from nace_cli.world.env import Observation
+from nace_cli.world.env import EnvSpec, Observation
 
 MOVES = ("left", "right", "up", "down")
 
@@ -251,3 +253,53 @@ def test_a_ball_rolling_into_something_else_leaves_the_agent_sure():
     into_wall = predictor.predict(state.cells, state.anchors, (), "stay", explain=True)
     assert any(score < 1.0 for _, score in into_wall.applied.values())
     assert certainties + [into_wall.certainty] == [1.0, 1.0, 1.0]
+
+
+# --- paid shortcuts ------------------------------------------------------------------------
+
+
+def corridor_agent(config: AgentConfig = AgentConfig()) -> NaceAgent:
+    spec = EnvSpec("corridor", MOVES, ("score",), (3, 6), (6, 3), True, True, None)
+    agent = NaceAgent(spec, config, seed=0)
+    agent.start(Observation(rows("""
+        oooooo
+        ox   o
+        oooooo"""), (0, 0), (1, 1), (0,), 0, False))
+    return agent
+
+
+def take(agent: NaceAgent, score: int, reward: int, episode_end: bool = False) -> None:
+    agent.decide()
+    agent.learn(Observation(rows("""
+        oooooo
+        ox   o
+        oooooo"""), (0, 0), (1, 1), (score,), reward, episode_end))
+
+
+def test_a_point_of_loss_is_priced_by_the_reward_rate_over_the_horizon():
+    agent = corridor_agent(AgentConfig(horizon=50))
+    take(agent, 0, 0)
+    assert agent.loss_steps() == 0.0  # nothing gained yet: no loss is worth paying
+    for score in (1, 2):
+        take(agent, score, 1)
+    take(agent, 1, -1)  # 1 point net in 4 steps
+    assert agent.loss_steps() == pytest.approx(1 / (0.25 * 0.25 * 50))
+    off = corridor_agent(AgentConfig(paid_shortcuts=False))
+    take(off, 1, 1)
+    assert off.loss_steps() == 0.0
+
+
+def test_no_loss_is_paid_for_once_a_loss_has_ended_an_episode():
+    """Lava: a loss that ends the episode leaves no trip to shorten."""
+    agent = corridor_agent()
+    take(agent, 1, 1)
+    assert agent.loss_steps() > 0.0
+    take(agent, 0, -1, episode_end=True)
+    assert agent.knowledge.losses_end_episodes
+    agent.start(Observation(rows("""
+        oooooo
+        ox   o
+        oooooo"""), (0, 0), (1, 1), (0,), 0, False))
+    for score in range(1, 5):
+        take(agent, score, 1)
+    assert agent.loss_steps() == 0.0

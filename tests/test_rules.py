@@ -553,7 +553,7 @@ def test_prediction_of_a_reward_and_of_a_loss():
     assert burn.avoided and not burn.desired
 
 
-def test_an_unsure_reward_is_neither_desired_nor_avoided():
+def test_an_unsure_gain_is_not_desired_but_an_unsure_loss_is_avoided():
     belief = belief_of("""
         oooooo
         oxf  o
@@ -567,7 +567,11 @@ def test_an_unsure_reward_is_neither_desired_nor_avoided():
         state = predictor.predict(start.cells, start.anchors, (), "right")
         assert state.certainty == pytest.approx(2 / 3)
         assert state.reward == r.reward
-        assert not state.desired and not state.avoided
+        assert not state.desired
+        # a gain is only planned for once certain; a loss is kept away from while it is the
+        # best guess, so an over-specific rule about a fence does not lure the agent onto
+        # each fence in turn to find out whether this one hurts too
+        assert state.avoided == (r.reward < 0)
 
 
 # --- planning on hand-drawn maps -----------------------------------------------------------
@@ -629,6 +633,49 @@ def test_planner_goes_round_a_fence_that_costs_a_point():
     # a harmless fence is walked through: the detour is for the cost, not for the glyph
     _, _, _, through = plan_for(text, WALKING + WALLS + EATING + fences(0))
     assert len(through.achieve.actions) == 4
+
+
+DETOUR = """
+    ooooooo
+    ox z fo
+    o  z  o
+    o  z  o
+    o     o
+    ooooooo
+    """
+
+
+def detour_plan(loss_steps: float):
+    belief = belief_of(DETOUR)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                   max_states=20000, loss_steps=loss_steps)
+    states = replay(predictor, start, found.achieve.actions)
+    return found.achieve.actions, [state.reward for state in states]
+
+
+def test_a_fence_is_crossed_only_when_the_steps_it_saves_are_worth_the_loss():
+    # going round takes 10 steps; through the fence takes 4 and costs a point
+    around, rewards = detour_plan(0.0)
+    assert len(around) == 10 and rewards[-1] == 1 and min(rewards) == 0
+    through, rewards = detour_plan(5.0)  # 4 steps and a point worth 5: 9 < 10
+    assert through == ("right",) * 4 and rewards == [0, -1, 0, 1]
+    around, rewards = detour_plan(6.5)  # 4 + 6.5 steps is more than the detour
+    assert len(around) == 10 and min(rewards) == 0
+
+
+def test_a_loss_is_only_paid_for_a_shorter_way_to_a_gain_that_can_be_had_without_it():
+    """With food only behind the fence, a plan through it gains nothing net: a shortcut is a
+    cheaper way to a gain the agent can have anyway, not a reason to take a loss."""
+    belief = belief_of("""
+        ooooooo
+        ox z fo
+        ooooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                   max_states=20000, loss_steps=0.1)
+    assert found.achieve is None
 
 
 def test_planner_refuses_a_plan_through_the_only_way_if_it_costs():

@@ -61,6 +61,9 @@ class NaceAgent:
         self._observed = 0
         """Observations taken in so far; a model built after the last one still holds."""
         self._model: Optional[tuple[int, Predictor, Prediction]] = None
+        self._steps = 0
+        self._gained = 0
+        """Steps taken and net reward gained in them, over every episode of this agent."""
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
@@ -79,6 +82,10 @@ class NaceAgent:
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        self._steps += 1
+        self._gained += observation.reward
+        if observation.reward < 0 and observation.episode_end:
+            self.knowledge.losses_end_episodes = True
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
         self.last_step = step
@@ -169,7 +176,7 @@ class NaceAgent:
 
         config = self.config
         found = search(predictor, start, self.spec.actions, age, config.horizon,
-                       config.queue_bound, config.max_states)
+                       config.queue_bound, config.max_states, self.loss_steps())
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
@@ -187,6 +194,21 @@ class NaceAgent:
                             plan.final if plan else expected, certainty, found.states)
         self.last_decision = decision
         return decision
+
+    def loss_steps(self) -> float:
+        """What one point of certain loss is worth in steps when it buys a shorter way to a
+        gain; 0 when no loss is worth paying.
+
+        At a net reward of ``rate`` per step a step is worth ``rate``, so a point of loss is
+        worth ``1 / rate`` steps. A loss that clears the way (a fence, gone once crossed) is
+        paid once, while the way serves every later trip: within the planning horizon the
+        agent expects about ``rate * horizon`` more gains, each a trip, so the point is
+        spread over that many trips."""
+        if not self.config.paid_shortcuts or self.knowledge.losses_end_episodes or \
+                self._gained <= 0:
+            return 0.0
+        rate = self._gained / self._steps
+        return 1.0 / (rate * rate * self.config.horizon)
 
     def applied_rules(self) -> list[Rule]:
         """The rules the last step's expectation was made with."""

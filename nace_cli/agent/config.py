@@ -31,6 +31,9 @@ class AgentConfig:
     encounter_curiosity: bool = True
     """Be unsure of how the world's own changes go where the agent stands in their way (a
     ball about to fly into it): the agent can bring that about, so it can find out."""
+    paid_shortcuts: bool = True
+    """Take a plan to a gain through a certain loss (an electric fence) when the steps it saves
+    are worth more than the loss, at the reward per step gained so far."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

@@ -87,6 +87,8 @@ class Knowledge:
     observed again they come back with the evidence they had."""
     last_step: StepLearning = field(default_factory=StepLearning)
     """What the last step made, confirmed, contradicted and forgot."""
+    losses_end_episodes: bool = False
+    """A loss has ended an episode (lava): then no loss is a price worth paying."""
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20) -> bool:
         """Make ``rule`` (one positive observation), unless it exists; ``observed`` is False for

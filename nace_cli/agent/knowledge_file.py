@@ -70,6 +70,7 @@ def to_json(saved: SavedKnowledge) -> dict:
         "steps": saved.steps,
         "config": saved.config,
         "focus": {"members": saved.focus.members, "self": saved.focus.self_counts},
+        "losses_end_episodes": saved.knowledge.losses_end_episodes,
         "rules": [rule_to_json(r, e) for r, e in sorted(saved.knowledge.rules.items())],
         "forgotten": [rule_to_json(r, e) for r, e in sorted(saved.knowledge.forgotten.items())],
     }
@@ -146,6 +147,10 @@ def from_json(data: Any, path: Path, level: Optional[str] = None) -> SavedKnowle
             except (KeyError, TypeError, ValueError) as error:
                 fail(f"{key} entry {number} is malformed ({error})")
             target[rule] = evidence
+    ending = data.get("losses_end_episodes", False)
+    if not isinstance(ending, bool):
+        fail("\"losses_end_episodes\" must be true or false")
+    knowledge.losses_end_episodes = ending
     focus = Focus()
     raw_focus = data.get("focus", {})
     try:

@@ -5,7 +5,9 @@ score gain or the level's objective); the plan to the least certain state, where
 may only sit at the last step; and the plan to the place seen longest ago. States are
 de-duplicated by map and inventory at their smallest depth, and only certain ones are expanded;
 at most ``queue_bound`` states wait in the queue at any time, and at most ``max_states`` are
-visited in all.
+visited in all. Steps into a foreseen loss are left out, unless a loss is given a price in
+steps (``loss_steps``): then a plan to the same kind of gain through a certain loss replaces
+the shortest one when its steps and its price together come to fewer steps.
 """
 
 from __future__ import annotations
@@ -36,22 +38,32 @@ class SearchResult:
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            age: Callable[[Prediction], int], horizon: int, queue_bound: int,
-           max_states: int) -> SearchResult:
-    """Breadth-first search from ``start`` (a certain 'prediction' of the present)."""
+           max_states: int, loss_steps: float = 0.0) -> SearchResult:
+    """Breadth-first search from ``start`` (a certain 'prediction' of the present).
+
+    ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
+    :func:`shortcut`."""
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
+    met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
     while queue and len(seen) < max_states:
         state, path = queue.popleft()
         if len(path) >= horizon:
             continue
         for action in actions:
             predicted = predictor.predict(state.cells, state.anchors, state.inventory, action)
-            if predicted is None or predicted.avoided:
+            if predicted is None:
+                continue
+            if predicted.avoided:
+                met_loss = met_loss or predicted.certainty >= 1.0
                 continue
             plan_actions = path + (action,)
             if predicted.desired:
                 result.achieve = Plan(plan_actions, predicted, predicted.reward)
+                if met_loss and loss_steps > 0.0:
+                    result.achieve = shortcut(predictor, start, actions, result.achieve,
+                                              loss_steps, queue_bound, max_states)
                 result.states = len(seen)
                 return result
             if predicted.certainty < 1.0:
@@ -69,3 +81,38 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
                 queue.append((predicted, plan_actions))
     result.states = len(seen)
     return result
+
+
+def shortcut(predictor: Predictor, start: Prediction, actions: tuple[str, ...], plan: Plan,
+             loss_steps: float, queue_bound: int, max_states: int) -> Plan:
+    """The cheapest plan to a desired state that goes through certain losses, if it costs
+    fewer steps than ``plan`` (the shortest plan without loss) takes, each point of loss
+    counting as ``loss_steps`` steps; else ``plan``.
+
+    Every step must be certain. Only plans shorter than ``plan`` can win, so the search is
+    bounded by its length."""
+    best, best_cost = plan, float(len(plan.actions))
+    cheapest = {(start.cells, start.inventory): 0.0}
+    queue = deque([(start, (), 0.0)])
+    while queue and len(cheapest) < max_states:
+        state, path, cost = queue.popleft()
+        if len(path) + 1 >= best_cost:
+            break  # breadth first: every later path is at least this long
+        for action in actions:
+            predicted = predictor.predict(state.cells, state.anchors, state.inventory, action)
+            if predicted is None or predicted.certainty < 1.0:
+                continue
+            after = cost + 1.0 + (-predicted.reward * loss_steps if predicted.reward < 0 else 0)
+            if after >= best_cost:
+                continue
+            plan_actions = path + (action,)
+            if predicted.desired:
+                best, best_cost = Plan(plan_actions, predicted, predicted.reward), after
+                continue
+            key = (predicted.cells, predicted.inventory)
+            if cheapest.get(key, after + 1.0) <= after:
+                continue
+            cheapest[key] = after
+            if len(queue) < queue_bound:
+                queue.append((predicted, plan_actions, after))
+    return best

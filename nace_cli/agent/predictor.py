@@ -108,7 +108,9 @@ class Prediction:
 
     @property
     def avoided(self) -> bool:
-        return self.certainty >= 1.0 and self.reward < 0
+        """A loss is foreseen: not planned through, nor tried out of curiosity, even when the
+        rule that foresees it matches only in part."""
+        return self.reward < 0
 
 
 class Predictor:
