@@ -103,6 +103,9 @@ WORLD_CURIOSITY = typer.Option(
 ENCOUNTER_CURIOSITY = typer.Option(
     True, "--encounter-curiosity/--no-encounter-curiosity",
     help="Be curious about the world's changes where the agent stands in their way.")
+STALE_AFTER_GAIN = typer.Option(
+    True, "--stale-after-gain/--no-stale-after-gain",
+    help="After a gain, explore the nearest cell not seen since, not the stalest.")
 PAID_SHORTCUTS = typer.Option(
     True, "--paid-shortcuts/--no-paid-shortcuts",
     help="Go to a gain through a certain loss when the steps saved are worth more.")
@@ -187,6 +190,7 @@ def run_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    stale_after_gain: bool = STALE_AFTER_GAIN,
     paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
@@ -243,6 +247,7 @@ def step_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    stale_after_gain: bool = STALE_AFTER_GAIN,
     paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,
@@ -354,6 +359,7 @@ def eval_command(
     threshold: float = THRESHOLD,
     world_curiosity: bool = WORLD_CURIOSITY,
     encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
+    stale_after_gain: bool = STALE_AFTER_GAIN,
     paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
     rotations: Optional[bool] = ROTATIONS,

@@ -92,7 +92,7 @@ def test_the_agent_goes_to_meet_the_pong_ball_and_learns_to_catch_it():
 
 
 def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():
-    # measured (300 steps, seed 2): 44 points with paid shortcuts, 4 fences crossed; 34 points
+    # measured (300 steps, seed 2): 46 points with paid shortcuts, 4 fences crossed; 34 points
     # without, 1 fence crossed (the one curiosity tried)
     level = resolve_level("electric-fences")
     results = {}
@@ -102,6 +102,17 @@ def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():
     assert results[False].events["fence taken"] == 1
     assert results[True].events["fence taken"] >= 3
     assert results[True].score >= 40 > results[False].score
+
+
+def test_after_eating_the_agent_looks_for_the_new_food_nearest_first():
+    # measured (300 steps, seed 8): 47 points searching the nearest cell not seen since the
+    # last food; 41 searching the cell seen longest ago
+    level = resolve_level("electric-fences")
+    scores = {}
+    for stale in (True, False):
+        env, agent = prepare(level, AgentConfig(stale_after_gain=stale), seed=8)
+        scores[stale] = run(env, agent, 300, seed=8).score
+    assert scores[True] >= 45 and scores[False] <= 42
 
 
 def test_knowledge_carries_over_to_a_new_run():

@@ -318,11 +318,12 @@ def test_rules_without_any_saved_knowledge(nace):
 def test_the_agent_options_reach_its_config(nace, tmp_path):
     run_json(nace, "--steps", "3", "--horizon", "7", "--threshold", "0.6",
              "--no-spatial-equivariance", "--no-rotations", "--no-encounter-curiosity",
-             "--no-paid-shortcuts", "--save", tmp_path / "k.json")
+             "--no-paid-shortcuts", "--no-stale-after-gain", "--save", tmp_path / "k.json")
     config = json.loads((tmp_path / "k.json").read_text())["config"]
     assert config["horizon"] == 7 and config["threshold"] == 0.6
     assert config["spatial_equivariance"] is False and config["rotations"] is False
     assert config["encounter_curiosity"] is False and config["paid_shortcuts"] is False
+    assert config["stale_after_gain"] is False
 
 
 @pytest.mark.parametrize("args, words", [

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import textwrap
 
 import numpy as np
@@ -12,7 +13,7 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
 from nace_cli.agent.observer import observe
 from nace_cli.agent.predictor import Prediction, Predictor
-from nace_cli.agent.rules import Rule
+from nace_cli.agent.rules import Evidence, Rule
 from nace_cli.agent.state import PAD, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
 
@@ -303,3 +304,83 @@ def test_no_loss_is_paid_for_once_a_loss_has_ended_an_episode():
     for score in range(1, 5):
         take(agent, score, 1)
     assert agent.loss_steps() == 0.0
+
+
+# --- exploring after a gain, and keeping to a plan ------------------------------------------
+
+
+def turned_four(action_rules: list[Rule]) -> list[Rule]:
+    """Rules for moving right, turned to the other three moves."""
+    turns = {"right": lambda dx, dy: (dx, dy), "down": lambda dx, dy: (-dy, dx),
+             "left": lambda dx, dy: (-dx, -dy), "up": lambda dx, dy: (dy, -dx)}
+    made = []
+    for action, turn in turns.items():
+        for r in action_rules:
+            cells = {turn(dx, dy): g for dy, dx, g in r.conditions}
+            made.append(rule(action, cells, r.result, r.reward))
+    return made
+
+
+KNOWN_MOVES = turned_four([
+    rule("right", {(0, 0): "x", (1, 0): " "}, " "), rule("right", {(-1, 0): "x", (0, 0): " "}, "x"),
+    rule("right", {(0, 0): "x", (1, 0): "o"}, "x"), rule("right", {(-1, 0): "x", (0, 0): "o"}, "o"),
+    rule("right", {(0, 0): "x", (1, 0): "f"}, " ", 1),
+    rule("right", {(-1, 0): "x", (0, 0): "f"}, "x", 1)])
+
+
+def knowing_agent(text: str, config: AgentConfig = AgentConfig()) -> NaceAgent:
+    """An agent that sees the whole map and already knows how it moves, is blocked and eats."""
+    window = rows(text)
+    agent_at = next((r, c) for r, row in enumerate(window) for c, g in enumerate(row) if g == "x")
+    spec = EnvSpec("room", MOVES, ("score",), (len(window), len(window[0])),
+                   (len(window[0]), len(window)), True, True, None)
+    agent = NaceAgent(spec, config, seed=0)
+    agent.start(Observation(window, (0, 0), agent_at, (0,), 0, False))
+    for known in KNOWN_MOVES:  # beyond doubt, so that none is left out at random after a
+        agent.knowledge.rules[known] = Evidence(10**6, 0)  # step that changed nothing
+    return agent
+
+
+@pytest.mark.parametrize("stale_after_gain, first", [(True, "right"), (False, "left")])
+def test_after_a_gain_the_agent_explores_the_nearest_cell_not_seen_since(stale_after_gain,
+                                                                          first):
+    agent = knowing_agent("""
+        ooooooooooo
+        o    xf   o
+        ooooooooooo""", AgentConfig(stale_after_gain=stale_after_gain))
+    assert agent.decide().action == "right"  # the food
+    agent.learn(Observation(rows("""
+        ooooooooooo
+        o     x   o
+        ooooooooooo"""), (0, 0), (1, 6), (1,), 1, False))
+    now = agent.belief.time
+    # what the agent has seen and when: the far left end long ago, two cells to the right
+    # just before the food was eaten (the new food may be in either), the rest just now
+    agent.belief.last_seen[:] = now
+    agent.belief.last_seen[1, 1] = 0
+    agent.belief.last_seen[1, 8] = now - 1
+    decision = agent.decide()
+    assert decision.behaviour == "EXPLORE" and decision.action == first
+
+
+def test_the_agent_keeps_to_its_plan_while_it_gets_there_no_later_than_a_new_one():
+    text = """
+        oooooo
+        ox   o
+        o  f o
+        oooooo"""
+    agent = knowing_agent(text)
+    fresh = agent.decide()
+    assert fresh.behaviour == "ACHIEVE" and fresh.plan == ("right", "right", "down")
+    # a plan made a step ago whose rest is as short: it is kept
+    for rest, first in [(("down", "right", "right"), "down"),
+                        (("right", "down", "right"), "right"),
+                        # longer than the new plan, or not getting there: the new plan
+                        (("down", "right", "up", "right", "down"), "right"),
+                        (("down", "down", "right"), "right")]:
+        agent = knowing_agent(text)
+        agent.last_decision = dataclasses.replace(fresh, plan=("up",) + rest)
+        decision = agent.decide()
+        assert decision.behaviour == "ACHIEVE"
+        assert decision.plan == (rest if first == rest[0] else fresh.plan), rest
+        assert decision.action == first

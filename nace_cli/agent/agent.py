@@ -64,6 +64,8 @@ class NaceAgent:
         self._steps = 0
         self._gained = 0
         """Steps taken and net reward gained in them, over every episode of this agent."""
+        self._last_gain = -1
+        """The time of the last gain: the cells not seen since may hold what it used up."""
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
@@ -84,6 +86,8 @@ class NaceAgent:
         self._observed += 1
         self._steps += 1
         self._gained += observation.reward
+        if observation.reward > 0:
+            self._last_gain = self.belief.time
         if observation.reward < 0 and observation.episode_end:
             self.knowledge.losses_end_episodes = True
         self._track_focus(step)
@@ -168,11 +172,12 @@ class NaceAgent:
         last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
         seen_flat = last_seen.ravel().tolist()
         now = self.belief.time
+        stale_before = self._last_gain if self.config.stale_after_gain else -1
 
         def age(state: Prediction) -> int:
             cells = state.cells
-            return max((now - seen_flat[a] for a in state.anchors if cells[a] == agent_code),
-                       default=0)
+            return max((now if seen_flat[a] < stale_before else now - seen_flat[a]
+                        for a in state.anchors if cells[a] == agent_code), default=0)
 
         config = self.config
         found = search(predictor, start, self.spec.actions, age, config.horizon,
@@ -180,6 +185,8 @@ class NaceAgent:
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
+        elif behaviour == "ACHIEVE":
+            plan = self._keep_achieving(plan, predictor, start)
         if plan is None:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
             actions: tuple[str, ...] = (action,)
@@ -217,6 +224,25 @@ class NaceAgent:
     def rows_of(self, state: Optional[Prediction]) -> list[str]:
         """A predicted state as glyph rows, for people watching."""
         return self.belief.rows(None if state is None else state.cells)
+
+    def _keep_achieving(self, plan: Plan, predictor: Predictor, start: Prediction) -> Plan:
+        """Go on with the last plan to a gain while it still gets there certainly and no later
+        than the new one: between two equally short ways the first found can change with
+        every step (a cat walking beside them), and switching each step walks in circles."""
+        last = self.last_decision
+        if last is None or last.behaviour != "ACHIEVE" or len(last.plan) < 2:
+            return plan
+        rest = last.plan[1:]
+        if len(rest) > len(plan.actions) or rest == plan.actions:
+            return plan
+        state = start
+        for number, action in enumerate(rest, start=1):
+            state = predictor.predict(state.cells, state.anchors, state.inventory, action)
+            if state is None or state.avoided or state.certainty < 1.0:
+                return plan
+            if state.desired:
+                return Plan(rest, state, state.reward) if number == len(rest) else plan
+        return plan
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
                      start: Prediction) -> tuple[str, Optional[Plan]]:

@@ -31,6 +31,10 @@ class AgentConfig:
     encounter_curiosity: bool = True
     """Be unsure of how the world's own changes go where the agent stands in their way (a
     ball about to fly into it): the agent can bring that about, so it can find out."""
+    stale_after_gain: bool = True
+    """After a gain, every cell not seen since counts as stale as the stalest (whatever the
+    gain used up may have reappeared in any of them), so exploring goes to the nearest of them
+    rather than to the one seen longest ago."""
     paid_shortcuts: bool = True
     """Take a plan to a gain through a certain loss (an electric fence) when the steps it saves
     are worth more than the loss, at the reward per step gained so far."""
