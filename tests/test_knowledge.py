@@ -77,6 +77,16 @@ def test_save_then_load_gives_back_what_was_saved(tmp_path, learned, which):
     assert first == second
 
 
+def test_a_file_that_does_not_say_whether_losses_end_episodes(tmp_path, learned):
+    """Files written before the field was kept: a loss they know of may have ended episodes
+    (lava), so no loss is paid for; without any known loss nothing is assumed."""
+    data = valid_json(learned)
+    del data["losses_end_episodes"]
+    assert not load(write(tmp_path / "k.json", data)).knowledge.losses_end_episodes
+    data["rules"].append(entry(learned, reward=-1))
+    assert load(write(tmp_path / "k.json", data)).knowledge.losses_end_episodes
+
+
 def test_loaded_rules_are_equal_to_the_originals(tmp_path):
     saved = hand_made()
     save(saved, tmp_path / "k.json")

@@ -259,22 +259,24 @@ def test_a_ball_rolling_into_something_else_leaves_the_agent_sure():
 # --- paid shortcuts ------------------------------------------------------------------------
 
 
+CORRIDOR = rows("""
+    oooooo
+    ox   o
+    oooooo""")
+
+
 def corridor_agent(config: AgentConfig = AgentConfig()) -> NaceAgent:
     spec = EnvSpec("corridor", MOVES, ("score",), (3, 6), (6, 3), True, True, None)
     agent = NaceAgent(spec, config, seed=0)
-    agent.start(Observation(rows("""
-        oooooo
-        ox   o
-        oooooo"""), (0, 0), (1, 1), (0,), 0, False))
+    agent.start(Observation(CORRIDOR, (0, 0), (1, 1), (0,), 0, False))
     return agent
 
 
-def take(agent: NaceAgent, score: int, reward: int, episode_end: bool = False) -> None:
+def take(agent: NaceAgent, score: int, reward: int, episode_end: bool = False,
+         timed_out: bool = False) -> None:
     agent.decide()
-    agent.learn(Observation(rows("""
-        oooooo
-        ox   o
-        oooooo"""), (0, 0), (1, 1), (score,), reward, episode_end))
+    agent.learn(Observation(CORRIDOR, (0, 0), (1, 1), (score,), reward, episode_end,
+                            timed_out=timed_out))
 
 
 def test_a_point_of_loss_is_priced_by_the_reward_rate_over_the_horizon():
@@ -297,27 +299,32 @@ def test_no_loss_is_paid_for_once_a_loss_has_ended_an_episode():
     assert agent.loss_steps() > 0.0
     take(agent, 0, -1, episode_end=True)
     assert agent.knowledge.losses_end_episodes
-    agent.start(Observation(rows("""
-        oooooo
-        ox   o
-        oooooo"""), (0, 0), (1, 1), (0,), 0, False))
+    agent.start(Observation(CORRIDOR, (0, 0), (1, 1), (0,), 0, False))
     for score in range(1, 5):
         take(agent, score, 1)
     assert agent.loss_steps() == 0.0
+
+
+def test_a_loss_on_the_step_the_time_ran_out_does_not_count_as_ending_the_episode():
+    agent = corridor_agent()
+    take(agent, 1, 1)
+    take(agent, 0, -1, episode_end=True, timed_out=True)
+    assert not agent.knowledge.losses_end_episodes
+    agent.start(Observation(CORRIDOR, (0, 0), (1, 1), (0,), 0, False))
+    take(agent, 1, 1)
+    assert agent.loss_steps() > 0.0
 
 
 # --- exploring after a gain, and keeping to a plan ------------------------------------------
 
 
 def turned_four(action_rules: list[Rule]) -> list[Rule]:
-    """Rules for moving right, turned to the other three moves."""
-    turns = {"right": lambda dx, dy: (dx, dy), "down": lambda dx, dy: (-dy, dx),
-             "left": lambda dx, dy: (-dx, -dy), "up": lambda dx, dy: (dy, -dx)}
+    """Rules for moving right, and the same turned to the other three moves."""
     made = []
-    for action, turn in turns.items():
-        for r in action_rules:
-            cells = {turn(dx, dy): g for dy, dx, g in r.conditions}
-            made.append(rule(action, cells, r.result, r.reward))
+    for r in action_rules:
+        for _ in range(4):
+            made.append(r)
+            r = r.rotated()
     return made
 
 

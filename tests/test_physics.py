@@ -609,7 +609,9 @@ def test_slippery_header_applies_unless_overridden():
 
 def test_episode_length_ends_the_episode():
     world = make_world(OPEN_ROOM, header="episode-length: 3\n")
-    assert [world.step("right").episode_end for _ in range(3)] == [False, False, True]
+    steps = [world.step("right") for _ in range(3)]
+    assert [o.episode_end for o in steps] == [False, False, True]
+    assert [o.timed_out for o in steps] == [False, False, True]
     with pytest.raises(RuntimeError):
         world.step("right")
     observation = world.reset()
@@ -627,6 +629,18 @@ def test_ends_when_gone_ends_the_episode_with_the_last_object():
     last = world.step("right")
     assert last.episode_end and last.values == (2,)
     assert last.events == ("battery taken", "level complete")
+    assert not last.timed_out
+
+
+def test_an_episode_finished_on_its_last_step_did_not_time_out():
+    world = make_world("""
+        oooooo
+        oxbb o
+        oooooo
+        """, header="ends-when-gone: battery\nepisode-length: 2\n")
+    world.step("right")
+    last = world.step("right")
+    assert last.episode_end and not last.timed_out
 
 
 def test_box_level_ends_when_the_last_box_is_placed():

@@ -660,13 +660,47 @@ def test_a_fence_is_crossed_only_when_the_steps_it_saves_are_worth_the_loss():
     assert len(around) == 10 and rewards[-1] == 1 and min(rewards) == 0
     through, rewards = detour_plan(5.0)  # 4 steps and a point worth 5: 9 < 10
     assert through == ("right",) * 4 and rewards == [0, -1, 0, 1]
+    around, rewards = detour_plan(6.0)  # 4 + 6 steps: no fewer than the detour
+    assert len(around) == 10 and min(rewards) == 0
     around, rewards = detour_plan(6.5)  # 4 + 6.5 steps is more than the detour
     assert len(around) == 10 and min(rewards) == 0
 
 
-def test_a_loss_is_only_paid_for_a_shorter_way_to_a_gain_that_can_be_had_without_it():
-    """With food only behind the fence, a plan through it gains nothing net: a shortcut is a
-    cheaper way to a gain the agent can have anyway, not a reason to take a loss."""
+def test_a_shortcut_may_lead_to_another_gain_when_that_costs_fewer_steps():
+    # food two steps away behind a fence, and food five steps away without one
+    belief = belief_of("""
+        oooooooooo
+        ofzx    fo
+        oooooooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+    for loss_steps, plan in [(2.0, ("left", "left")), (3.0, ("right",) * 5)]:  # 4 < 5; 5 = 5
+        found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                       max_states=20000, loss_steps=loss_steps)
+        assert found.achieve.actions == plan, loss_steps
+
+
+def test_a_shortcut_is_only_made_of_certain_steps():
+    passage = """
+        oooooooo
+        ox z{} fo
+        o oooo o
+        o      o
+        oooooooo
+        """
+    for behind_the_fence, length in [("k", 9), (" ", 5)]:  # an unknown glyph, or free floor
+        belief = belief_of(passage.format(behind_the_fence))
+        predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+        found = search(predictor, start, MOVES4, lambda state: 0, horizon=100,
+                       queue_bound=2000, max_states=20000, loss_steps=0.1)
+        states = replay(predictor, start, found.achieve.actions)
+        assert len(states) == length and all(state.certainty == 1.0 for state in states)
+        assert min(state.reward for state in states) == (0 if length == 9 else -1)
+
+
+def test_no_loss_is_paid_where_no_gain_can_be_had_without_one():
+    """With food only behind the fence there is no way to shorten: a plan through it gains
+    nothing net, and the agent does not pay for it."""
     belief = belief_of("""
         ooooooo
         ox z fo

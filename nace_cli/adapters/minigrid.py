@@ -235,7 +235,8 @@ class MiniGridWorld:
         self.score += reward
         self.steps += timesteps
         self.done = bool(terminated or truncated)
-        return self._observe(True, reward, payoff, tuple(events), timesteps)
+        return self._observe(True, reward, payoff, tuple(events), timesteps,
+                             timed_out=truncated and not terminated)
 
     def look(self) -> Observation:
         """What the agent sees of MiniGrid's present state, without acting (for a state that
@@ -297,7 +298,7 @@ class MiniGridWorld:
         return cells
 
     def _observe(self, stepped: bool, reward: int, payoff: float, events: tuple[str, ...],
-                 timesteps: int) -> Observation:
+                 timesteps: int, timed_out: bool = False) -> Observation:
         cells = self.view_cells()
         agent = self.agent_cell()
         if stepped:
@@ -321,7 +322,7 @@ class MiniGridWorld:
         return Observation(window=tuple("".join(line) for line in grid), origin=(top, left),
                            agent=agent, values=(self.score, self._carrying()), reward=reward,
                            episode_end=self.done, events=events, timesteps=timesteps,
-                           payoff=payoff)
+                           payoff=payoff, timed_out=bool(timed_out))
 
     def full_grid(self) -> list[str]:
         """The whole grid as glyph rows, without the agent: the truth, for tests and people."""

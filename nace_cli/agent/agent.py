@@ -88,7 +88,7 @@ class NaceAgent:
         self._gained += observation.reward
         if observation.reward > 0:
             self._last_gain = self.belief.time
-        if observation.reward < 0 and observation.episode_end:
+        if observation.reward < 0 and observation.episode_end and not observation.timed_out:
             self.knowledge.losses_end_episodes = True
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
@@ -225,24 +225,23 @@ class NaceAgent:
         """A predicted state as glyph rows, for people watching."""
         return self.belief.rows(None if state is None else state.cells)
 
+    def _rest_of_last(self, behaviour: str) -> Optional[tuple[str, ...]]:
+        """What is left of the last decision's plan, if it was a plan of ``behaviour``."""
+        last = self.last_decision
+        if last is None or last.behaviour != behaviour or len(last.plan) < 2:
+            return None
+        return last.plan[1:]
+
     def _keep_achieving(self, plan: Plan, predictor: Predictor, start: Prediction) -> Plan:
         """Go on with the last plan to a gain while it still gets there certainly and no later
         than the new one: between two equally short ways the first found can change with
-        every step (a cat walking beside them), and switching each step walks in circles."""
-        last = self.last_decision
-        if last is None or last.behaviour != "ACHIEVE" or len(last.plan) < 2:
+        every step (a cat walking beside them), and switching each step walks in circles.
+        (A rest that gained before its end would be longer than the new plan.)"""
+        rest = self._rest_of_last("ACHIEVE")
+        if rest is None or len(rest) > len(plan.actions) or rest == plan.actions:
             return plan
-        rest = last.plan[1:]
-        if len(rest) > len(plan.actions) or rest == plan.actions:
-            return plan
-        state = start
-        for number, action in enumerate(rest, start=1):
-            state = predictor.predict(state.cells, state.anchors, state.inventory, action)
-            if state is None or state.avoided or state.certainty < 1.0:
-                return plan
-            if state.desired:
-                return Plan(rest, state, state.reward) if number == len(rest) else plan
-        return plan
+        final = _follow(predictor, start, rest)
+        return Plan(rest, final, final.reward) if final is not None and final.desired else plan
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
                      start: Prediction) -> tuple[str, Optional[Plan]]:
@@ -250,24 +249,15 @@ class NaceAgent:
         predicted and the rules still foresee it: in a world that moves by itself (a cat), the
         shortest way to an uncertain moment changes every step, and replanning each step
         would only dither between them."""
-        last = self.last_decision
-        if last is None or last.behaviour != "CURIOUS" or len(last.plan) < 2:
-            return behaviour, plan
-        step = self.last_step
-        if step is None or step.mismatched.any() or last.expected is None or \
+        rest = self._rest_of_last("CURIOUS")
+        step, last = self.last_step, self.last_decision
+        if rest is None or step is None or step.mismatched.any() or last.expected is None or \
                 last.expected.inventory != self.belief.inventory:
             return behaviour, plan
-        rest = last.plan[1:]
-        state = start
-        for number, action in enumerate(rest, start=1):
-            state = predictor.predict(state.cells, state.anchors, state.inventory, action)
-            if state is None or state.avoided:
-                return behaviour, plan
-            if number < len(rest) and state.certainty < 1.0:
-                return behaviour, plan
-        if state.certainty >= self.config.curiosity_ceiling:
+        final = _follow(predictor, start, rest)
+        if final is None or final.certainty >= self.config.curiosity_ceiling:
             return behaviour, plan
-        return last.behaviour, Plan(rest, state, state.certainty)
+        return "CURIOUS", Plan(rest, final, final.certainty)
 
     def _choose(self, found: SearchResult, predictor: Predictor) -> tuple[str, Optional[Plan]]:
         if found.achieve is not None:
@@ -295,3 +285,15 @@ class NaceAgent:
         self._applied = {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()}
         self._unsure = [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0]
         self._foreseen = [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0]
+
+
+def _follow(predictor: Predictor, start: Prediction,
+            actions: tuple[str, ...]) -> Optional[Prediction]:
+    """The state a plan ends in, if every step is foreseen, none into a loss, and all but the
+    last certainly; else None."""
+    state = start
+    for number, action in enumerate(actions, start=1):
+        state = predictor.predict(state.cells, state.anchors, state.inventory, action)
+        if state is None or state.avoided or (number < len(actions) and state.certainty < 1.0):
+            return None
+    return state

@@ -8,7 +8,8 @@ from typing import Optional
 
 @dataclass(frozen=True)
 class AgentConfig:
-    """Parameters of the NACE agent; the defaults are the paper's."""
+    """Parameters of the NACE agent; the defaults are the paper's where it gives them, and
+    switch on this agent's additions (docs/agent.md)."""
 
     horizon: int = 100
     """Deepest plan the breadth-first search considers."""

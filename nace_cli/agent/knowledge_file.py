@@ -147,7 +147,9 @@ def from_json(data: Any, path: Path, level: Optional[str] = None) -> SavedKnowle
             except (KeyError, TypeError, ValueError) as error:
                 fail(f"{key} entry {number} is malformed ({error})")
             target[rule] = evidence
-    ending = data.get("losses_end_episodes", False)
+    ending = data.get("losses_end_episodes")
+    if ending is None:  # a file from before this was kept: any loss it knows may end episodes
+        ending = any(rule.reward < 0 for rule in [*knowledge.rules, *knowledge.forgotten])
     if not isinstance(ending, bool):
         fail("\"losses_end_episodes\" must be true or false")
     knowledge.losses_end_episodes = ending

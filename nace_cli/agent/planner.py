@@ -6,8 +6,9 @@ may only sit at the last step; and the plan to the place seen longest ago. State
 de-duplicated by map and inventory at their smallest depth, and only certain ones are expanded;
 at most ``queue_bound`` states wait in the queue at any time, and at most ``max_states`` are
 visited in all. Steps into a foreseen loss are left out, unless a loss is given a price in
-steps (``loss_steps``): then a plan to the same kind of gain through a certain loss replaces
-the shortest one when its steps and its price together come to fewer steps.
+steps (``loss_steps``): then a plan to a gain through certain losses replaces the shortest one
+when its steps and its price together come to fewer steps (a search of its own, with a budget
+of its own).
 """
 
 from __future__ import annotations

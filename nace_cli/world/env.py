@@ -50,6 +50,8 @@ class Observation:
     """A narration of the step for logs and people; not part of what the agent learns from."""
     timesteps: int = 1
     """Environment timesteps the step took (an adapter may make one action of several)."""
+    timed_out: bool = False
+    """The episode ended because its time ran out, not because of what happened in it."""
     payoff: Optional[float] = None
     """The environment's own reward for the step where it has one besides ``reward`` (MiniGrid's
     time-discounted reward); what an evaluation records. Not part of what the agent learns from."""

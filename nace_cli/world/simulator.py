@@ -164,12 +164,13 @@ class GridWorld:
         self.score += outcome.score
         self.steps += 1
         level = self.level
-        if level.episode_length is not None and self.steps >= level.episode_length:
-            self.done = True
+        timed_out = level.episode_length is not None and self.steps >= level.episode_length
         if level.ends_when_gone is not None and board.count(level.ends_when_gone) == 0:
             outcome.events.append("level complete")
+            timed_out = False
             self.done = True
-        return self._observe(outcome.score, tuple(outcome.events))
+        self.done = self.done or timed_out
+        return self._observe(outcome.score, tuple(outcome.events), timed_out)
 
     # --- inside ---
     def _move_agent(self, direction: Pos) -> None:
@@ -197,7 +198,8 @@ class GridWorld:
         if kind.respawns == "free":
             board.respawn(kind.name, board.random_free_cell())
 
-    def _observe(self, reward: int, events: tuple[str, ...]) -> Observation:
+    def _observe(self, reward: int, events: tuple[str, ...],
+                 timed_out: bool = False) -> Observation:
         board = self.board
         (ar, ac), (side, updown) = board.agent, self.level.view
         top, left = max(0, ar - updown), max(0, ac - side)
@@ -206,7 +208,8 @@ class GridWorld:
                        for r in range(top, bottom))
         values = (self.score,) + tuple(board.held[item] for item in self.items)
         return Observation(window=window, origin=(top, left), agent=board.agent,
-                           values=values, reward=reward, episode_end=self.done, events=events)
+                           values=values, reward=reward, episode_end=self.done, events=events,
+                           timed_out=timed_out)
 
     def render_rows(self) -> list[str]:
         """The whole map as glyph rows: for people watching, never for the agent."""
