@@ -115,6 +115,14 @@ def test_after_eating_the_agent_looks_for_the_new_food_nearest_first():
     assert scores[True] >= 45 and scores[False] <= 42
 
 
+def test_plans_to_food_that_keep_failing_are_doubted():
+    # measured (300 steps, seed 10): 32 points doubting plans past the step they promised food
+    # by, 26 without; over 1,000 steps seeds 1 and 3 stopped eating at 34 and 40 without
+    # (one run only: the level is slow to plan in)
+    env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=10)
+    assert run(env, agent, 300, seed=10).score >= 30
+
+
 def test_knowledge_carries_over_to_a_new_run():
     # measured: after 150 steps of seed 0, seeds 1-3 find food at step 11, 9, 9 (a fresh agent:
     # 14, 22, 22)

@@ -66,6 +66,9 @@ class NaceAgent:
         """Steps taken and net reward gained in them, over every episode of this agent."""
         self._last_gain = -1
         """The time of the last gain: the cells not seen since may hold what it used up."""
+        self._overdue: Optional[int] = None
+        """While the agent goes for a gain: the step by which the first plan of the run of
+        plans promised it. Past it, the plans evidently rest on something wrong."""
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
@@ -85,6 +88,12 @@ class NaceAgent:
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
         self._steps += 1
+        last = self.last_decision
+        if observation.reward > 0 or last is None or last.behaviour != "ACHIEVE" or \
+                len(last.plan) == 1:
+            self._overdue = None
+        elif self._overdue is None:
+            self._overdue = self._steps - 1 + len(last.plan)
         self._gained += observation.reward
         if observation.reward > 0:
             self._last_gain = self.belief.time
@@ -102,6 +111,9 @@ class NaceAgent:
     # --- planning and acting --------------------------------------------------------------
     def predictor(self) -> Predictor:
         nothing = self.last_step is not None and self.last_step.nothing_happened
+        if self.config.doubt_overdue_plans and self._overdue is not None and \
+                self._steps > self._overdue:
+            nothing = True  # plans to a gain keep failing: try without each unsure belief
         rules = self.knowledge.usable(self.config, self.rng, nothing)
         codes = self.codebook.codes
         focus_codes = [codes[g] for g in self.focus.members if g in codes]

@@ -36,6 +36,9 @@ class AgentConfig:
     """After a gain, every cell not seen since counts as stale as the stalest (whatever the
     gain used up may have reappeared in any of them), so exploring goes to the nearest of them
     rather than to the one seen longest ago."""
+    doubt_overdue_plans: bool = True
+    """When plans to a gain have gone on past the step the first of them promised it, plan as
+    after a step that changed nothing: each rule left out at random by how unsure it is."""
     paid_shortcuts: bool = True
     """Take a plan to a gain through a certain loss (an electric fence) when the steps it saves
     are worth more than the loss, at the reward per step gained so far."""
