@@ -75,6 +75,7 @@ class NaceAgent:
         """The first observation of an episode: the map starts empty, the rules stay."""
         self.belief.forget()
         self.last_decision = None  # a plan of the last episode means nothing in this one
+        self._overdue = None
         self._expected_grid, self._applied, self._unsure, self._foreseen = None, None, [], []
         self.last_step = observe(self.belief, observation, None, None,
                                  self.config.state_tracking)
