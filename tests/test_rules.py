@@ -577,11 +577,11 @@ def test_an_unsure_gain_is_not_desired_but_an_unsure_loss_is_avoided():
 # --- planning on hand-drawn maps -----------------------------------------------------------
 
 
-def plan_for(text: str, rules: list[Rule]):
+def plan_for(text: str, rules: list[Rule], loss_steps: float = 0.0):
     belief = belief_of(text)
     predictor, start = predictor_for(belief, rules)
     found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
-                   max_states=20000)
+                   max_states=20000, loss_steps=loss_steps)
     return belief, predictor, start, found
 
 
@@ -645,11 +645,11 @@ DETOUR = """
     """
 
 
+FENCED = WALKING + WALLS + EATING + fences(-1)
+
+
 def detour_plan(loss_steps: float):
-    belief = belief_of(DETOUR)
-    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
-    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
-                   max_states=20000, loss_steps=loss_steps)
+    _, predictor, start, found = plan_for(DETOUR, FENCED, loss_steps)
     states = replay(predictor, start, found.achieve.actions)
     return found.achieve.actions, [state.reward for state in states]
 
@@ -668,15 +668,13 @@ def test_a_fence_is_crossed_only_when_the_steps_it_saves_are_worth_the_loss():
 
 def test_a_shortcut_may_lead_to_another_gain_when_that_costs_fewer_steps():
     # food two steps away behind a fence, and food five steps away without one
-    belief = belief_of("""
+    text = """
         oooooooooo
         ofzx    fo
         oooooooooo
-        """)
-    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
+        """
     for loss_steps, plan in [(2.0, ("left", "left")), (3.0, ("right",) * 5)]:  # 4 < 5; 5 = 5
-        found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
-                       max_states=20000, loss_steps=loss_steps)
+        _, _, _, found = plan_for(text, FENCED, loss_steps)
         assert found.achieve.actions == plan, loss_steps
 
 
@@ -689,10 +687,7 @@ def test_a_shortcut_is_only_made_of_certain_steps():
         oooooooo
         """
     for behind_the_fence, length in [("k", 9), (" ", 5)]:  # an unknown glyph, or free floor
-        belief = belief_of(passage.format(behind_the_fence))
-        predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
-        found = search(predictor, start, MOVES4, lambda state: 0, horizon=100,
-                       queue_bound=2000, max_states=20000, loss_steps=0.1)
+        _, predictor, start, found = plan_for(passage.format(behind_the_fence), FENCED, 0.1)
         states = replay(predictor, start, found.achieve.actions)
         assert len(states) == length and all(state.certainty == 1.0 for state in states)
         assert min(state.reward for state in states) == (0 if length == 9 else -1)
@@ -701,14 +696,11 @@ def test_a_shortcut_is_only_made_of_certain_steps():
 def test_no_loss_is_paid_where_no_gain_can_be_had_without_one():
     """With food only behind the fence there is no way to shorten: a plan through it gains
     nothing net, and the agent does not pay for it."""
-    belief = belief_of("""
+    _, _, _, found = plan_for("""
         ooooooo
         ox z fo
         ooooooo
-        """)
-    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + fences(-1))
-    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
-                   max_states=20000, loss_steps=0.1)
+        """, FENCED, 0.1)
     assert found.achieve is None
 
 

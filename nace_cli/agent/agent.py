@@ -88,22 +88,26 @@ class NaceAgent:
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
-        self._steps += 1
-        last = self.last_decision
-        if observation.reward > 0 or last is None or last.behaviour != "ACHIEVE" or \
-                len(last.plan) == 1:
-            self._overdue = None
-        elif self._overdue is None:
-            self._overdue = self._steps - 1 + len(last.plan)
-        self._gained += observation.reward
-        if observation.reward > 0:
-            self._last_gain = self.belief.time
-        if observation.reward < 0 and observation.episode_end and not observation.timed_out:
-            self.knowledge.losses_end_episodes = True
+        self._track_gains(observation)
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
         self.last_step = step
         return step
+
+    def _track_gains(self, observation: Observation) -> None:
+        """The reward rate, the last gain, whether plans to a gain are overdue, and whether a
+        loss has ended an episode."""
+        self._steps += 1
+        reward, last = observation.reward, self.last_decision
+        self._gained += reward
+        if reward > 0:
+            self._last_gain = self.belief.time
+        if reward > 0 or last is None or last.behaviour != "ACHIEVE" or len(last.plan) == 1:
+            self._overdue = None
+        elif self._overdue is None:
+            self._overdue = self._steps - 1 + len(last.plan)
+        if reward < 0 and observation.episode_end and not observation.timed_out:
+            self.knowledge.losses_end_episodes = True
 
     def _track_focus(self, step: StepChanges) -> None:
         belief = self.belief
