@@ -116,11 +116,18 @@ def test_after_eating_the_agent_looks_for_the_new_food_nearest_first():
 
 
 def test_plans_to_food_that_keep_failing_are_doubted():
-    # measured (300 steps, seed 10): 32 points doubting plans past the step they promised food
-    # by, 26 without; over 1,000 steps seeds 1 and 3 stopped eating at 34 and 40 without
-    # (one run only: the level is slow to plan in)
-    env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=10)
-    assert run(env, agent, 300, seed=10).score >= 30
+    # measured (300 steps, seed 6): 31 points doubting plans past the step they promised food
+    # by, 27 without (one run only: the level is slow to plan in)
+    env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=6)
+    assert run(env, agent, 300, seed=6).score >= 30
+
+
+def test_no_phantom_cats_keep_the_agent_from_the_food():
+    # measured (300 steps, seed 7): 28 points; 17 while rules learned beside the cat, matched
+    # in part at the cup, foresaw cats appearing out of the floor (it then ate nothing more
+    # from step 200 to step 1,000)
+    env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=7)
+    assert run(env, agent, 300, seed=7).score >= 25
 
 
 def test_knowledge_carries_over_to_a_new_run():

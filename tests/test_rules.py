@@ -443,7 +443,7 @@ def test_after_a_step_that_changed_nothing_rules_are_dropped_by_their_doubt():
 
 # --- prediction on hand-drawn maps ---------------------------------------------------------
 
-GLYPHS = " xofzk"
+GLYPHS = " xofzkvu"
 
 
 def belief_of(text: str) -> Belief:
@@ -532,6 +532,25 @@ def test_prediction_is_unsure_when_the_cell_ahead_holds_an_unseen_glyph():
     # a certain step elsewhere is still certain
     sure = predictor.predict(start.cells, start.anchors, (), "up")
     assert sure is None  # a wall above: no change, predicted with certainty
+
+
+def test_a_wall_known_to_stay_behind_the_agent_does_not_hide_what_lies_ahead():
+    # learned once when walking away from a wall: the wall behind stays a wall. It matches in
+    # full, but only says that its own cell keeps what it holds, so the unseen glyph ahead is
+    # still unsure, and not taken for a step that changes nothing
+    stays_behind = turned(rule("right", {(0, 0): "o", (1, 0): "x"}, "o"))
+    belief = belief_of("""
+        oooooo
+        oxk  o
+        oooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS + stays_behind)
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert state is not None and state.certainty == pytest.approx(0.5)
+    assert rows_of(belief, state)[1] == "o x  o"
+    # where it is the only thing that matches in full, it still keeps its cell as it is
+    sure = predictor.predict(start.cells, start.anchors, (), "left")
+    assert sure is None
 
 
 def test_prediction_of_a_reward_and_of_a_loss():
@@ -751,3 +770,58 @@ def test_a_half_matching_rule_elsewhere_leaves_a_certain_move_certain():
     state = predictor.predict(start.cells, start.anchors, (), "left")
     assert state.certainty == 1.0  # the highest score in the state is 1.0: the agent's move
     assert rows_of(belief, state)[1] == "ox  fo"  # (applied in part, it turns the wall to food)
+
+
+def test_a_rule_about_the_world_matched_in_part_brings_in_nothing_that_is_not_there():
+    """A cat walking down beside the cup teaches a rule anchored on the cup too. Matched there
+    in part, with no cat above, it foresaw a cat appearing out of the floor: such phantom cats
+    were never seen nor refuted, and food-with-cat plans went round them for good (seed 7
+    stopped at 17 points from step 200 on; 100 in 1,000 steps without the phantoms)."""
+    walks_in = rule("right", {(0, -1): "v", (0, 0): " ", (1, 0): "u"}, "v")
+    walks_off = rule("right", {(0, 0): "v", (0, 1): " "}, " ")
+    no_cat = belief_of("""
+        oooooo
+        o    o
+        o u  o
+        ox   o
+        oooooo
+        """)
+    predictor, start = predictor_for(no_cat, WALKING + WALLS + [walks_in, walks_off],
+                                     focus="xuv")
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(no_cat, state)[2:4] == ["o u  o", "o x  o"]
+    assert state.certainty == 1.0
+    cat = belief_of("""
+        oooooo
+        ov   o
+        o u  o
+        ox   o
+        oooooo
+        """)
+    predictor, start = predictor_for(cat, WALKING + WALLS + [walks_in, walks_off],
+                                     focus="xuv")
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(cat, state)[1:4] == ["o    o", "ovu  o", "o x  o"]
+
+
+def test_of_two_rules_matching_as_well_the_one_failing_farther_away_wins():
+    """The sokoban puzzle, seed 1: having crossed one fence, the agent stood on its cell
+    below a second fence, with a wall beyond. 'Moving up into free floor below a wall' and
+    'moving up onto a fence below a fence' each matched two of three; the older rule, the move,
+    won the tie, so the second shock was not foreseen. Where a rule fails matters: the fence
+    rule fails two cells away, the move rule right where the agent steps."""
+    walk = [rule("up", {(0, 0): "x", (0, -1): " ", (0, -2): "o"}, " "),
+            rule("up", {(0, 1): "x", (0, 0): " ", (0, -1): "o"}, "x")]
+    shock = [rule("up", {(0, 0): "x", (0, -1): "z", (0, -2): "z"}, " ", reward=-1),
+             rule("up", {(0, 1): "x", (0, 0): "z", (0, -1): "z"}, "x", reward=-1)]
+    belief = belief_of("""
+        ooo
+        ooo
+        ozo
+        oxo
+        ooo
+        """)
+    predictor, start = predictor_for(belief, walk + shock)  # the move rules are older
+    state = predictor.predict(start.cells, start.anchors, (), "up")
+    assert state.reward == -1 and state.avoided
+    assert state.certainty == pytest.approx(2 / 3)

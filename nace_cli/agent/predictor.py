@@ -5,10 +5,11 @@ a ball, a cat, ...): a rule about the agent only where the agent is, any other r
 of its preconditions on a focus value is met. There it is scored by the share of its
 preconditions that hold (the match value M(r, c) of the paper).
 For each focus cell, the rules that reach the highest score found around it are applied, each
-at the cell where it matched, the best rule per cell (more preconditions, then truth expectation
-break ties). The prediction's certainty is the lowest score of an applied rule about the agent
-(of any applied rule, with ``world_curiosity``), so that the agent is unsure of a state exactly
-when some rule it relied on matched only in part.
+at the cell where it matched, the best rule per cell (more preconditions, then the rule whose
+failed preconditions lie farther from the cell, then truth expectation break ties). The
+prediction's certainty is the lowest score of an applied rule about the agent (of any applied
+rule, with ``world_curiosity``), so that the agent is unsure of a state exactly when some rule
+it relied on matched only in part.
 
 The contribution of one focus cell depends only on the few cells its rules read; it is cached
 under those cells, so the planner, which asks for thousands of predictions a step, mostly looks
@@ -35,8 +36,16 @@ class CompiledRule:
     result: int
     expectation: float
     where: Optional[int]
+    reach: tuple[int, ...] = ()
     own: Optional[int] = None
     """For rules not about the agent: the value their own cell must hold to be considered."""
+    sources: tuple[tuple[int, int], ...] = ()
+    """For rules not about the agent that bring an object into their cell: where it comes
+    from (the cat above a cell a cat walks into)."""
+    inert: bool = False
+    """The rule foresees that a cell other than the agent's stays as it is (a wall the agent
+    walks away from): it can keep a guess off its own cell, but it says nothing about the
+    rest of the step."""
 
     @property
     def size(self) -> int:
@@ -137,8 +146,12 @@ class Predictor:
             # about what happens when a cat walks into food
             about_self = any(code == self_code for _, code in compiled.conditions)
             if not about_self:
-                compiled = replace(compiled, own=next(
-                    (code for delta, code in compiled.conditions if delta == 0), None))
+                compiled = replace(
+                    compiled,
+                    own=next((code for delta, code in compiled.conditions if delta == 0), None),
+                    sources=tuple((delta, code) for delta, code in compiled.conditions
+                                  if delta != 0 and code == compiled.result
+                                  and code in self.focus_codes))
             for delta, code in compiled.conditions:
                 if code == self_code if about_self else code in self.focus_codes:
                     group = by_code.get(code)
@@ -163,7 +176,10 @@ class Predictor:
             return None  # a glyph this map has never shown cannot match
         conditions = tuple((dr * self.width + dc, codes[v]) for dr, dc, v in rule.conditions)
         at = None if rule.where is None or where is None else where(rule.where)
-        return CompiledRule(rule, order, conditions, codes[rule.result], expectation, at)
+        result = codes[rule.result]
+        inert = result != self.self_code and (0, result) in conditions
+        reach = tuple(abs(dr) + abs(dc) for dr, dc, _ in rule.conditions)
+        return CompiledRule(rule, order, conditions, result, expectation, at, reach, inert=inert)
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
         """Whether some rule says what this action does to the agent or next to it."""
@@ -243,8 +259,8 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, rank,
     rule, encounter)`` for the best rule of each cell they predict, and the best of them that
-    foresees the values change, if any. ``encounter`` is whether one of the cells the rule
-    reads holds ``encounter_code`` (the agent)."""
+    foresees the values change, if any. ``encounter`` is whether the rule fails to match only
+    where ``encounter_code`` (the agent) stands: it would hold but for the agent."""
     best: dict[int, tuple] = {}
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -253,21 +269,36 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         if compiled.own is not None and cells[cell] != compiled.own:
             continue
         matched = 0
-        for delta, code in compiled.conditions:
+        far = 0
+        for (delta, code), reach in zip(compiled.conditions, compiled.reach):
             if cells[cell + delta] == code:
                 matched += 1
-        rank = (matched / compiled.size, compiled.size, compiled.expectation, -compiled.order)
+            else:
+                far += reach
+        rank = (matched / compiled.size, compiled.size, far, compiled.expectation, -compiled.order)
         held = best.get(-anchor)
         if held is None or rank > held[0]:
             best[-anchor] = (rank, compiled)
     if not best:
         return (), None
-    top = max(rank[0] for rank, _ in best.values())
-    entries = tuple((relative, rank, compiled,
-                     encounter_code is not None and rank[0] < 1.0 and any(
-                         cells[q + relative + delta] == encounter_code
-                         for delta, _ in compiled.conditions))
-                    for relative, (rank, compiled) in best.items() if rank[0] == top)
+    # a rule that only keeps some other cell as it is does not set the bar: that the wall
+    # behind the agent stays a wall says nothing about the cell it steps into
+    top = max((rank[0] for rank, compiled in best.values() if not compiled.inert),
+              default=max(rank[0] for rank, _ in best.values()))
+    entries = []
+    for relative, (rank, compiled) in best.items():
+        if rank[0] < top:  # only a rule that keeps its cell as it is can be above it
+            continue
+        cell = q + relative
+        encounter = encounter_code is not None and rank[0] < 1.0 and all(
+            cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
+        if rank[0] < 1.0 and not (group.counts or encounter) and any(
+                cells[cell + delta] != code for delta, code in compiled.sources):
+            # a rule only watched, matching in part, foresees nothing where what it would
+            # bring in is not there to come: a rule learned beside the cat, matched in part
+            # at the cup, must not foresee a cat walking in out of the floor
+            continue
+        entries.append((relative, rank, compiled, encounter))
     claims = [(rank, compiled.rule) for _, rank, compiled, _ in entries
               if compiled.changes_values]
-    return entries, max(claims, key=lambda claim: claim[0]) if claims else None
+    return tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None
