@@ -517,40 +517,29 @@ def test_predicted_map_for_moving_right():
     assert predictor.predict(start.cells, start.anchors, (), "up") is None
 
 
-def test_prediction_is_unsure_when_the_cell_ahead_holds_an_unseen_glyph():
+STAYS_BEHIND = turned(rule("right", {(0, 0): "o", (1, 0): "x"}, "o"))
+"""Learned once when walking away from a wall: the wall behind stays a wall."""
+
+
+@pytest.mark.parametrize("extra", [[], STAYS_BEHIND], ids=["alone", "a wall known to stay behind"])
+def test_prediction_is_unsure_when_the_cell_ahead_holds_an_unseen_glyph(extra):
+    # a rule that the wall behind stays matches in full, but only says that its own cell keeps
+    # what it holds: the unseen glyph ahead is still unsure, not a step that changes nothing
     belief = belief_of("""
         oooooo
         oxk  o
         oooooo
         """)
-    predictor, start = predictor_for(belief, WALKING + WALLS + EATING)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + extra)
     state = predictor.predict(start.cells, start.anchors, (), "right")
     assert state is not None
     assert 0.0 < state.certainty < 1.0
     assert state.certainty == pytest.approx(0.5)  # one of each rule's two preconditions holds
+    assert rows_of(belief, state)[1] == "o x  o"
     assert not state.desired and not state.avoided
     # a certain step elsewhere is still certain
-    sure = predictor.predict(start.cells, start.anchors, (), "up")
-    assert sure is None  # a wall above: no change, predicted with certainty
-
-
-def test_a_wall_known_to_stay_behind_the_agent_does_not_hide_what_lies_ahead():
-    # learned once when walking away from a wall: the wall behind stays a wall. It matches in
-    # full, but only says that its own cell keeps what it holds, so the unseen glyph ahead is
-    # still unsure, and not taken for a step that changes nothing
-    stays_behind = turned(rule("right", {(0, 0): "o", (1, 0): "x"}, "o"))
-    belief = belief_of("""
-        oooooo
-        oxk  o
-        oooooo
-        """)
-    predictor, start = predictor_for(belief, WALKING + WALLS + stays_behind)
-    state = predictor.predict(start.cells, start.anchors, (), "right")
-    assert state is not None and state.certainty == pytest.approx(0.5)
-    assert rows_of(belief, state)[1] == "o x  o"
-    # where it is the only thing that matches in full, it still keeps its cell as it is
-    sure = predictor.predict(start.cells, start.anchors, (), "left")
-    assert sure is None
+    for blocked in ("up", "left"):
+        assert predictor.predict(start.cells, start.anchors, (), blocked) is None
 
 
 def test_prediction_of_a_reward_and_of_a_loss():
@@ -779,29 +768,28 @@ def test_a_rule_about_the_world_matched_in_part_brings_in_nothing_that_is_not_th
     stopped at 17 points from step 200 on; 100 in 1,000 steps without the phantoms)."""
     walks_in = rule("right", {(0, -1): "v", (0, 0): " ", (1, 0): "u"}, "v")
     walks_off = rule("right", {(0, 0): "v", (0, 1): " "}, " ")
-    no_cat = belief_of("""
+
+    def step_right(text: str) -> tuple[list[str], float]:
+        belief = belief_of(text)
+        predictor, start = predictor_for(belief, WALKING + WALLS + [walks_in, walks_off],
+                                         focus="xuv")
+        state = predictor.predict(start.cells, start.anchors, (), "right")
+        return rows_of(belief, state)[1:4], state.certainty
+
+    assert step_right("""
         oooooo
         o    o
         o u  o
         ox   o
         oooooo
-        """)
-    predictor, start = predictor_for(no_cat, WALKING + WALLS + [walks_in, walks_off],
-                                     focus="xuv")
-    state = predictor.predict(start.cells, start.anchors, (), "right")
-    assert rows_of(no_cat, state)[2:4] == ["o u  o", "o x  o"]
-    assert state.certainty == 1.0
-    cat = belief_of("""
+        """) == (["o    o", "o u  o", "o x  o"], 1.0)  # no cat above: none walks in
+    assert step_right("""
         oooooo
         ov   o
         o u  o
         ox   o
         oooooo
-        """)
-    predictor, start = predictor_for(cat, WALKING + WALLS + [walks_in, walks_off],
-                                     focus="xuv")
-    state = predictor.predict(start.cells, start.anchors, (), "right")
-    assert rows_of(cat, state)[1:4] == ["o    o", "ovu  o", "o x  o"]
+        """) == (["o    o", "ovu  o", "o x  o"], 1.0)
 
 
 def test_of_two_rules_matching_as_well_the_one_failing_farther_away_wins():
