@@ -5,9 +5,10 @@ the simulator, and the best it still allows once the first loss is taken at a gi
     python benchmarks/best_score.py --level keys-and-doors --steps 150
 
 Breadth-first over every state the level can reach (its cells, the agent, the inventory and
-the score), so it is for small levels whose objects do not move by themselves or reappear at
-random. It tells which results a level allows at all: for the sokoban puzzle, whether an agent
-that steps onto some fence before it knows what fences do can still reach a given score.
+the score), so it is for small levels where nothing happens at random (no object reappears on
+a random cell, no slippery floor); it stops with a message where something would. It tells
+which results a level allows at all: for the sokoban puzzle, whether an agent that steps onto
+some fence before it knows what fences do can still reach a given score.
 """
 
 from __future__ import annotations
@@ -18,9 +19,21 @@ import sys
 from typing import Optional
 
 from nace_cli.world import GridWorld, resolve_level
-from nace_cli.world.objects import TYPES_BY_NAME
 
 Cell = tuple[int, int]
+
+
+class ChanceDrawn(Exception):
+    """The level drew a random number: its outcomes are not one tree of states."""
+
+
+class NoChance:
+    """Stands in for the simulator's random generator, so that no draw goes unnoticed."""
+
+    def random(self, *args, **kwargs):
+        raise ChanceDrawn
+
+    integers = random
 
 
 def key_of(env: GridWorld) -> tuple:
@@ -40,6 +53,7 @@ def best_scores(env: GridWorld, steps: int) -> tuple[int, dict[Optional[Cell], i
     """The best score within ``steps``, and per cell where a first loss can be taken (None:
     taking none), the best score of the ways whose first loss is taken there."""
     env.reset(seed=0)
+    env.rng = env.board.rng = NoChance()
     frontier = [(env, None)]
     seen = {(key_of(env), None)}
     best: dict[Optional[Cell], int] = {None: 0}
@@ -48,9 +62,9 @@ def best_scores(env: GridWorld, steps: int) -> tuple[int, dict[Optional[Cell], i
         for state, first_loss in frontier:
             for action in env.spec.actions:
                 nxt = clone(state)
-                outcome = nxt.step(action)
+                observation = nxt.step(action)
                 loss_at = first_loss
-                if first_loss is None and outcome.reward < 0:
+                if first_loss is None and observation.reward < 0:
                     loss_at = nxt.board.agent
                 key = (key_of(nxt), loss_at)
                 if key in seen:
@@ -70,13 +84,11 @@ def main() -> None:
     parser.add_argument("--level", default="sokoban-puzzle")
     parser.add_argument("--steps", type=int, default=300)
     args = parser.parse_args()
-    level = resolve_level(args.level)
-    movers = [name for name in level.object_names()
-              if TYPES_BY_NAME[name].motion or TYPES_BY_NAME[name].respawns]
-    if movers:
-        sys.exit(f"{args.level}: objects that move or reappear ({', '.join(movers)}); "
-                 "this search is for static levels")
-    best, by_first_loss = best_scores(GridWorld(level), args.steps)
+    try:
+        best, by_first_loss = best_scores(GridWorld(resolve_level(args.level)), args.steps)
+    except ChanceDrawn:
+        sys.exit(f"{args.level}: something in this level happens at random; this search is "
+                 "for levels where nothing does")
     print(f"{args.level}, {args.steps} steps: best score {best}")
     print(f"  taking no loss: {by_first_loss[None]}")
     for cell in sorted(c for c in by_first_loss if c is not None):

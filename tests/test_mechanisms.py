@@ -238,6 +238,34 @@ def test_the_agent_is_unsure_of_a_ball_about_to_roll_into_it():
     assert second is None or second.certainty == 1.0
 
 
+def test_a_rule_failing_beside_the_agent_too_is_no_encounter():
+    # this ball rule also needs free floor above the ball: with a wall there it fails where the
+    # agent stands and elsewhere, so standing in the ball's way is not what keeps it from
+    # holding, and there is nothing for the agent to find out by standing there
+    rolls_under_free_floor = [
+        (rule("stay", {(0, 0): "c", (-1, 0): " ", (0, -1): " "}, " "), 0.9),
+        (rule("stay", {(0, 0): "x"}, "x"), 0.9)]
+    belief = pong_belief("""
+        oooooo
+        oxc  o
+        oooooo""", (1, 1))
+    predictor, start = predictor_and_start(belief, rolls_under_free_floor, "xc",
+                                           encounter_curiosity=True)
+    state = predictor.predict(start.cells, start.anchors, (), "stay")
+    assert state is None or state.certainty == 1.0
+    # with free floor above the ball, the agent alone stands in the rule's way
+    belief = Belief((4, 6), Codebook())
+    seen(belief, """
+        oooooo
+        o    o
+        oxc  o
+        oooooo""", (2, 1))
+    predictor, start = predictor_and_start(belief, rolls_under_free_floor, "xc",
+                                           encounter_curiosity=True)
+    state = predictor.predict(start.cells, start.anchors, (), "stay")
+    assert state.certainty == pytest.approx(2 / 3)
+
+
 def test_a_ball_rolling_into_something_else_leaves_the_agent_sure():
     belief = pong_belief("""
         oooooo

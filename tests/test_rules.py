@@ -459,12 +459,12 @@ def belief_of(text: str) -> Belief:
     return belief
 
 
-def predictor_for(belief: Belief, rules: list[Rule],
-                  focus: str = "x") -> tuple[Predictor, Prediction]:
+def predictor_for(belief: Belief, rules: list[Rule], focus: str = "x",
+                  **options) -> tuple[Predictor, Prediction]:
     codes = belief.codebook.codes
     focus_codes = [codes[g] for g in focus]
     predictor = Predictor([(r, 0.9) for r in rules], codes, belief.padded_width, focus_codes,
-                          where=belief.flat, self_code=codes["x"])
+                          where=belief.flat, self_code=codes["x"], **options)
     inner = belief.inner
     anchors = tuple(belief.flat((int(r), int(c)))
                     for r, c in np.argwhere(np.isin(inner, focus_codes)))
@@ -772,7 +772,7 @@ def test_a_rule_about_the_world_matched_in_part_brings_in_nothing_that_is_not_th
     def step_right(text: str) -> tuple[list[str], float]:
         belief = belief_of(text)
         predictor, start = predictor_for(belief, WALKING + WALLS + [walks_in, walks_off],
-                                         focus="xuv")
+                                         focus="xuv", encounter_curiosity=True)
         state = predictor.predict(start.cells, start.anchors, (), "right")
         return rows_of(belief, state)[1:4], state.certainty
 
@@ -790,6 +790,15 @@ def test_a_rule_about_the_world_matched_in_part_brings_in_nothing_that_is_not_th
         ox   o
         oooooo
         """) == (["o    o", "ovu  o", "o x  o"], 1.0)
+    # nor does a cat come out of the agent, standing where the cat would come from: the rule
+    # fails only where the agent stands, but that is no cat to walk in
+    assert step_right("""
+        oooooo
+        ox   o
+        o u  o
+        o    o
+        oooooo
+        """) == (["o x  o", "o u  o", "o    o"], 1.0)
 
 
 def test_of_two_rules_matching_as_well_the_one_failing_farther_away_wins():

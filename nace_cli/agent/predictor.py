@@ -36,16 +36,17 @@ class CompiledRule:
     result: int
     expectation: float
     where: Optional[int]
-    reach: tuple[int, ...] = ()
+    reach: tuple[int, ...]
+    """How far each precondition lies from the rule's cell, in steps."""
     own: Optional[int] = None
     """For rules not about the agent: the value their own cell must hold to be considered."""
     sources: tuple[tuple[int, int], ...] = ()
     """For rules not about the agent that bring an object into their cell: where it comes
     from (the cat above a cell a cat walks into)."""
     inert: bool = False
-    """The rule foresees that a cell other than the agent's stays as it is (a wall the agent
-    walks away from): it can keep a guess off its own cell, but it says nothing about the
-    rest of the step."""
+    """The rule foresees only that a cell other than the agent's stays as it is (a wall the
+    agent walks away from): it can keep a guess off its own cell, but it says nothing about
+    the rest of the step."""
 
     @property
     def size(self) -> int:
@@ -177,9 +178,11 @@ class Predictor:
         conditions = tuple((dr * self.width + dc, codes[v]) for dr, dc, v in rule.conditions)
         at = None if rule.where is None or where is None else where(rule.where)
         result = codes[rule.result]
-        inert = result != self.self_code and (0, result) in conditions
+        inert = (result != self.self_code and (0, result) in conditions
+                 and rule.reward == 0 and rule.inventory_after == rule.inventory)
         reach = tuple(abs(dr) + abs(dc) for dr, dc, _ in rule.conditions)
-        return CompiledRule(rule, order, conditions, result, expectation, at, reach, inert=inert)
+        return CompiledRule(rule, order, conditions, result, expectation, at, reach,
+                            inert=inert)
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
         """Whether some rule says what this action does to the agent or next to it."""
@@ -270,7 +273,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
             continue
         matched = 0
         far = 0
-        for (delta, code), reach in zip(compiled.conditions, compiled.reach):
+        for (delta, code), reach in zip(compiled.conditions, compiled.reach, strict=True):
             if cells[cell + delta] == code:
                 matched += 1
             else:
@@ -292,11 +295,12 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         cell = q + relative
         encounter = encounter_code is not None and rank[0] < 1.0 and all(
             cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
-        if rank[0] < 1.0 and not (group.counts or encounter) and any(
+        if rank[0] < 1.0 and not group.counts and any(
                 cells[cell + delta] != code for delta, code in compiled.sources):
             # a rule only watched, matching in part, foresees nothing where what it would
             # bring in is not there to come: a rule learned beside the cat, matched in part
-            # at the cup, must not foresee a cat walking in out of the floor
+            # at the cup, must not foresee a cat walking in out of the floor, nor out of the
+            # agent standing where the cat would come from
             continue
         entries.append((relative, rank, compiled, encounter))
     claims = [(rank, compiled.rule) for _, rank, compiled, _ in entries
