@@ -123,7 +123,7 @@ def test_plans_to_food_that_keep_failing_are_doubted():
 
 
 def test_no_phantom_cats_keep_the_agent_from_the_food():
-    # measured (300 steps, seed 7): 28 points; 17 while rules learned beside the cat, matched
+    # measured (300 steps, seed 7): 33 points; 17 while rules learned beside the cat, matched
     # in part at the cup, foresaw cats appearing out of the floor (it then ate nothing more
     # from step 200 to step 1,000)
     env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=7)
