@@ -15,7 +15,7 @@ import time
 from rich.console import Console
 
 from nace_cli.agent.config import AgentConfig
-from nace_cli.live import Watch
+from nace_cli.ui.live import Watch
 from nace_cli.runner import AgentRun, prepare, run
 from nace_cli.world import resolve_level
 

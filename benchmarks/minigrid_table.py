@@ -17,7 +17,7 @@ import time
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import NaceError
-from nace_cli.evaluation import EvalSettings, run_evaluation
+from nace_cli.study.evaluation import EvalSettings, run_evaluation
 
 ENVIRONMENTS = ("DistShift2", "LavaGapS7", "SimpleCrossingS11N5", "Unlock", "Empty-8x8",
                 "DoorKey-8x8", "DoorKey-6x6", "Empty-16x16")

@@ -16,16 +16,16 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from nace_cli import terminal
+from nace_cli.ui import terminal
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.eval_view import eval_table, progress_bar
-from nace_cli.evaluation import EvalSettings, check_csv_output, check_target, learning_curve, \
+from nace_cli.ui.eval_view import eval_table, progress_bar
+from nace_cli.study.evaluation import EvalSettings, check_csv_output, check_target, learning_curve, \
     read_csv, run_evaluation, write_csv
-from nace_cli.live import Watch, plain_snapshot
-from nace_cli.plotting import IMAGE_SUFFIXES, check_image_output, save_image, text_chart
-from nace_cli.run_view import plain_frame, summary_table
+from nace_cli.ui.live import Watch, plain_snapshot
+from nace_cli.study.plotting import IMAGE_SUFFIXES, check_image_output, save_image, text_chart
+from nace_cli.ui.run_view import plain_frame, summary_table
 from nace_cli.runner import AgentRun, summary
 from nace_cli.targets import TARGET_HELP, new_agent, open_target
 from nace_cli.world.level import resolve_level, shipped_level_names
@@ -81,7 +81,7 @@ def play_command(
     The screen shows the whole map, the score and inventory, the step and the latest events.
     """
     loaded = resolve_level(level)
-    from nace_cli.play import play_level
+    from nace_cli.ui.play import play_level
 
     play_level(loaded, seed=seed, slippery=slippery)
 

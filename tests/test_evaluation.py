@@ -12,9 +12,9 @@ import pytest
 
 from cli_errors import assert_one_line_error
 from nace_cli.errors import NaceError
-from nace_cli.evaluation import (EvalSettings, Episode, evaluate, learning_curve, read_csv,
+from nace_cli.study.evaluation import (EvalSettings, Episode, evaluate, learning_curve, read_csv,
                                  run_figure, summarise)
-from nace_cli.plotting import text_chart
+from nace_cli.study.plotting import text_chart
 
 needs_minigrid = pytest.mark.skipif(
     not all(__import__("importlib").util.find_spec(m) for m in ("minigrid", "gymnasium")),
@@ -95,7 +95,7 @@ def _score_by_timestep(level: str, steps: int, seed: int) -> dict[int, int]:
 
 
 def test_a_run_that_finished_nothing_late_scores_zero():
-    from nace_cli.evaluation import RunOutcome
+    from nace_cli.study.evaluation import RunOutcome
     outcome = RunOutcome(1, 1, 100, [Episode(1, 1, 40, 1, 40, 0.9)])
     assert run_figure(outcome) == 0.0
     assert run_figure(RunOutcome(1, 1, 100, [])) == 0.0  # not even one episode
@@ -123,7 +123,8 @@ class _Scripted:
 
 
 def test_the_action_that_overruns_the_budget_counts_for_nothing(monkeypatch):
-    from nace_cli import evaluation, targets
+    from nace_cli import targets
+    from nace_cli.study import evaluation
     for cost, expected in ((3, [3, 6, 9]), (4, [4, 8])):  # a budget of 10 timesteps
         target = targets.Target(_Scripted(cost), "scripted", episodic=True)
         monkeypatch.setattr(evaluation, "check_target", lambda settings, target=target: target)
@@ -165,7 +166,7 @@ def test_the_learning_curve_does_not_walk_empty_buckets():
 
 
 def _point(timestep, mean, spread=0.0, runs=1):
-    from nace_cli.evaluation import CurvePoint
+    from nace_cli.study.evaluation import CurvePoint
     return CurvePoint(timestep, mean, mean - spread, mean + spread, runs)
 
 
@@ -302,7 +303,7 @@ def test_plot_of_a_file_that_is_not_an_evaluation_is_one_line(nace, tmp_path):
 
 
 def test_read_csv_reads_what_eval_writes(tmp_path):
-    from nace_cli.evaluation import RunOutcome, write_csv
+    from nace_cli.study.evaluation import RunOutcome, write_csv
     episodes = [Episode(1, 5, 30, 1, 30, 0.73), Episode(1, 5, 50, 2, 20, 0.1234567),
                 Episode(2, 6, 7, 1, 7, 0.9619999999)]
     write_csv([RunOutcome(1, 5, 50, episodes[:2]), RunOutcome(2, 6, 50, episodes[2:])],
@@ -382,7 +383,7 @@ def test_eval_writes_nothing_to_stderr_when_all_goes_well_or_fails_early(nace, t
 
 
 def test_a_bad_eval_out_is_refused_before_any_run(nace, tmp_path, monkeypatch):
-    from nace_cli import evaluation
+    from nace_cli.study import evaluation
     ran = []
     monkeypatch.setattr(evaluation, "evaluate", lambda *a, **k: ran.append(1) or [])
     (tmp_path / "x.csv").write_text("run,seed,timestep,episode,length,reward\n")
@@ -437,7 +438,7 @@ def test_ctrl_c_in_the_parent_stops_the_workers_and_goes_on(monkeypatch):
 
 def test_workers_leave_ctrl_c_to_the_parent():
     import signal
-    from nace_cli.evaluation import _init_worker
+    from nace_cli.study.evaluation import _init_worker
     before = signal.getsignal(signal.SIGINT)
     try:
         _init_worker(None)

@@ -13,8 +13,8 @@ FORBIDDEN = ("rich", "typer", "gymnasium", "minigrid", "matplotlib")
 
 
 def test_world_agent_and_evaluation_import_no_ui_and_no_minigrid():
-    code = ("import sys, nace_cli.world, nace_cli.agent.agent, nace_cli.evaluation, "
-            "nace_cli.targets, nace_cli.adapters.minigrid, nace_cli.plotting\n"
+    code = ("import sys, nace_cli.world, nace_cli.agent.agent, nace_cli.study.evaluation, "
+            "nace_cli.targets, nace_cli.adapters.minigrid, nace_cli.study.plotting\n"
             "print(sorted(m for m in ('rich', 'typer', 'gymnasium', 'minigrid', 'matplotlib') "
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -10,10 +10,10 @@ import pytest
 from rich.console import Console
 from rich.style import Style
 
-from nace_cli import render
+from nace_cli.ui import render
 from nace_cli.agent.config import AgentConfig
-from nace_cli.live import KEY_LIST, MARK_ORDER, RuleLines, Watch
-from nace_cli.run_view import (RuleLine, RunSnapshot, keys_screen, live_frame, plain_frame,
+from nace_cli.ui.live import KEY_LIST, MARK_ORDER, RuleLines, Watch
+from nace_cli.ui.run_view import (RuleLine, RunSnapshot, keys_screen, live_frame, plain_frame,
                                rules_page, shown_maps)
 from nace_cli.runner import AgentRun, prepare, run
 from nace_cli.world.level import resolve_level

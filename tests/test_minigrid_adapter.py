@@ -15,7 +15,7 @@ from nace_cli.adapters.minigrid import (  # noqa: E402
 from nace_cli.agent.agent import NaceAgent  # noqa: E402
 from nace_cli.agent.config import AgentConfig  # noqa: E402
 from nace_cli.errors import TargetError  # noqa: E402
-from nace_cli.evaluation import EvalSettings, evaluate_run, run_figure  # noqa: E402
+from nace_cli.study.evaluation import EvalSettings, evaluate_run, run_figure  # noqa: E402
 
 AGENT_TYPE = 10
 

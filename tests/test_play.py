@@ -13,10 +13,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from nace_cli import terminal
+from nace_cli.ui import terminal
 from nace_cli.cli import app
 from nace_cli.errors import NaceError
-from nace_cli.play import PlaySession
+from nace_cli.ui.play import PlaySession
 from nace_cli.world.level import parse_level, resolve_level
 from pty_terminal import InPty
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rich.console import Console, Group
 from rich.style import Style
 
-from nace_cli import render
+from nace_cli.ui import render
 from nace_cli.world.objects import DEFAULT_LEGEND, OBJECT_TYPES
 
 MAP = (

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.evaluation import CurvePoint
+from nace_cli.study.evaluation import CurvePoint
 
 MARKERS = "*o+x#%&"
 """One marker per curve in the text chart, in the order the files were given."""

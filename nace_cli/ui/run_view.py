@@ -17,7 +17,7 @@ from rich.console import Group, RenderableType
 from rich.table import Table
 from rich.text import Text
 
-from nace_cli.render import belief_text, keys_text, map_text, style_of
+from nace_cli.ui.render import belief_text, keys_text, map_text, style_of
 
 ARROWS = {"left": "←", "right": "→", "up": "↑", "down": "↓", "stay": "·"}
 MAP_GAP = 3

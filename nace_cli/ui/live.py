@@ -13,12 +13,12 @@ from typing import Callable, Optional
 from rich.console import Console
 from rich.live import Live
 
-from nace_cli import terminal
+from nace_cli.ui import terminal
 from nace_cli.agent.agent import Decision
 from nace_cli.agent.hypothesizer import Knowledge
 from nace_cli.agent.predictor import Prediction
 from nace_cli.agent.rules import Rule
-from nace_cli.run_view import RuleLine, RunSnapshot, keys_screen, live_frame, rules_page
+from nace_cli.ui.run_view import RuleLine, RunSnapshot, keys_screen, live_frame, rules_page
 from nace_cli.runner import AgentRun
 
 MOVE_KEYS: dict[str, str] = {

@@ -1,7 +1,7 @@
 """``nace play``: a person plays a level in the terminal, one key per step.
 
 The loop reads a key, turns it into an action or a command, steps the world and hands the
-renderer a snapshot (:class:`nace_cli.render.PlayView`); all drawing is in ``render.py``.
+renderer a snapshot (:class:`nace_cli.ui.render.PlayView`); all drawing is in ``render.py``.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Optional, TextIO
 from rich.console import Console
 from rich.live import Live
 
-from nace_cli import render, terminal
+from nace_cli.ui import render, terminal
 from nace_cli.world.env import Observation
 from nace_cli.world.level import Level
 from nace_cli.world.objects import TYPES_BY_NAME

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from nace_cli.evaluation import EvalSettings, Summary
+from nace_cli.study.evaluation import EvalSettings, Summary
 
 
 @contextmanager

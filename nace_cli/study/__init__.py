@@ -1,0 +1,1 @@
+"""The research harness: evaluation, learning curves, and the all-knowing reference."""
