@@ -19,7 +19,8 @@ from rich.table import Table
 from nace_cli.ui import terminal
 from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
-from nace_cli.errors import MissingExtraError, NaceError
+from nace_cli.atomic import check_output, write_atomic
+from nace_cli.errors import LevelError, MissingExtraError, NaceError
 from nace_cli.ui.eval_view import eval_table, progress_bar
 from nace_cli.study.evaluation import EvalSettings, check_csv_output, check_target, learning_curve, \
     read_csv, run_evaluation, write_csv
@@ -27,7 +28,9 @@ from nace_cli.ui.live import Watch, plain_snapshot
 from nace_cli.study.plotting import IMAGE_SUFFIXES, check_image_output, save_image, text_chart
 from nace_cli.ui.run_view import plain_frame, summary_table
 from nace_cli.runner import AgentRun, summary
+from nace_cli.study.reference import ReferenceConfig
 from nace_cli.targets import TARGET_HELP, new_agent, open_target
+from nace_cli.world.generate import KINDS as GENERATED_KINDS
 from nace_cli.world.level import resolve_level, shipped_level_names
 
 app = typer.Typer(
@@ -218,7 +221,7 @@ def run_command(
     else:
         _watch(console, stepper, setup, steps=steps, delay=delay, paused=False)
     result = stepper.finish()
-    figures = summary(result, stepper.agent)
+    figures = summary(result, len(stepper.agent.knowledge.rules))
     saved_to = setup.save()
     if saved_to:
         figures["knowledge"] = saved_to
@@ -271,7 +274,8 @@ def step_command(
     _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
     result = setup.stepper.finish()
     saved_to = setup.save()
-    console.print(summary_table(summary(result, setup.stepper.agent), saved_to))
+    figures = summary(result, len(setup.stepper.agent.knowledge.rules))
+    console.print(summary_table(figures, saved_to))
     if result.interrupted:
         raise typer.Exit(130)
 
@@ -436,6 +440,96 @@ def plot_command(
             return
     for line in text_chart(curves, width=shutil.get_terminal_size((80, 24)).columns):
         typer.echo(line)
+
+
+@app.command("generate")
+@reports_errors
+def generate_command(
+    kind: str = typer.Argument(..., help="The kind of level: " + ", ".join(GENERATED_KINDS)
+                               + "."),
+    width: int = typer.Option(12, help="Columns, the border included."),
+    height: int = typer.Option(7, help="Rows, the border included."),
+    seed: int = typer.Option(1, min=0, help="Seed of the map: same arguments, same bytes."),
+    out: Optional[Path] = typer.Option(
+        None, help="Write the level file here (missing folders are made); default: stdout."),
+    force: bool = typer.Option(False, "--force", help="Overwrite an existing --out file."),
+    walls: Optional[int] = typer.Option(None, help="Walls scattered inside (default: by area)."),
+    foods: Optional[int] = typer.Option(None, help="Food (food, food-with-cat, electric-fences)."),
+    cats: Optional[int] = typer.Option(None, help="Cats (food-with-cat)."),
+    keys: Optional[int] = typer.Option(None, help="Keys (keys-and-doors); fewer than doors is "
+                                                  "allowed."),
+    doors: Optional[int] = typer.Option(None, help="Doors, one per room (keys-and-doors)."),
+    batteries: Optional[int] = typer.Option(None, help="Batteries in the rooms (keys-and-doors)."),
+    eggs: Optional[int] = typer.Option(None, help="Eggs (egg-delivery)."),
+    chickens: Optional[int] = typer.Option(None, help="Chickens (egg-delivery)."),
+    balls: Optional[int] = typer.Option(None, help="Balls (soccer)."),
+    fences: Optional[int] = typer.Option(None, help="Fence cells (electric-fences)."),
+    boxes: Optional[int] = typer.Option(None, help="Boxes, each with its target (sokoban)."),
+) -> None:
+    """Make a new level of a shipped kind, with walls scattered inside; every map it makes
+    can be solved (a search with the level's true physics finds a gain on it).
+
+    Counts that a kind does not take are refused; those left out take a default that grows
+    with the map. The file's header records the command that made it.
+    """
+    from nace_cli.world.generate import generate
+
+    if out is not None:
+        check_output(out, LevelError)
+        if out.exists() and not force:
+            raise LevelError("exists; give --force to overwrite it", out)
+    text = generate(kind, width, height, seed, walls=walls, foods=foods, cats=cats, keys=keys,
+                    doors=doors, batteries=batteries, eggs=eggs, chickens=chickens,
+                    balls=balls, fences=fences, boxes=boxes)
+    if out is None:
+        typer.echo(text, nl=False)
+        return
+    write_atomic(out, lambda stream: stream.write(text), error=LevelError)
+    typer.echo(f"level written to {out}", err=True)
+
+
+@app.command("oracle")
+@reports_errors
+def oracle_command(
+    level: str = typer.Argument(..., help=LEVEL_HELP),
+    steps: int = typer.Option(300, min=1, help="Steps to run."),
+    seed: int = typer.Option(0, min=0, help="Seed of the world: the same as `nace run`'s."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object at the end, with "
+                                          "the keys of `nace run --json`."),
+    horizon: int = typer.Option(ReferenceConfig.horizon, min=1, help="Deepest plan searched."),
+    max_states: int = typer.Option(ReferenceConfig.max_states, min=1,
+                                   help="Most states one search visits."),
+    slippery: Optional[float] = SLIPPERY,
+) -> None:
+    """The all-knowing reference: play a level with its true physics and a full view, by
+    breadth-first search over copies of the simulator's state to the nearest gain, searching
+    again whenever the world is not as that search expected.
+
+    It is the ceiling to read an agent's score against on the same level and seed.
+    """
+    from nace_cli.study.reference import run_reference
+    from nace_cli.world.simulator import GridWorld
+
+    world = GridWorld(resolve_level(level), slippery=slippery)
+    console = Console(stderr=True)
+    config = ReferenceConfig(horizon=horizon, max_states=max_states)
+    if json_output or not console.is_terminal:
+        result = run_reference(world, steps, seed, config)
+    else:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
+                      console=console, transient=True) as progress:
+            task = progress.add_task(world.spec.name, total=steps, score=0)
+            result = run_reference(world, steps, seed, config, lambda step, score:
+                                   progress.update(task, completed=step, score=score))
+    figures = summary(result, 0)
+    if json_output:
+        typer.echo(json.dumps(figures))
+    else:
+        Console().print(summary_table(figures, None))
+    if result.interrupted:
+        raise typer.Exit(130)
 
 
 def main(argv: Optional[list[str]] = None) -> None:

@@ -48,11 +48,28 @@ class RunResult:
     seconds: float = 0.0
     slowest_step: float = 0.0
     score_at: dict[int, int] = field(default_factory=dict)
+    objectives: int = 0
+    """Times the level's objective arrangement came about (the cup above the table)."""
     interrupted: bool = False
 
     @property
     def steps_per_second(self) -> float:
         return self.steps / self.seconds if self.seconds > 0 else 0.0
+
+    def count(self, behaviour: str, observation: Observation,
+              value_names: tuple[str, ...]) -> int:
+        """Count one step and what it produced; gives the step's number."""
+        number = self.steps = self.steps + 1
+        self.timesteps += observation.timesteps
+        self.behaviours[behaviour] += 1
+        self.events.update(observation.events)
+        self.objectives += observation.objectives
+        for event in observation.events:
+            self.first_event_step.setdefault(event, number)
+        if observation.reward > 0 and self.first_reward_step is None:
+            self.first_reward_step = number
+        self.inventory = dict(zip(value_names[1:], observation.values[1:]))
+        return number
 
 
 LOG_LENGTH = 200
@@ -109,17 +126,9 @@ class AgentRun:
         env, agent, result = self.env, self.agent, self.result
         observation = env.step(decision.action)
         agent.learn(observation)
-        number = result.steps = result.steps + 1
-        result.timesteps += observation.timesteps
-        result.behaviours[decision.behaviour] += 1
-        result.events.update(observation.events)
-        for event in observation.events:
-            result.first_event_step.setdefault(event, number)
-        if observation.reward > 0 and result.first_reward_step is None:
-            result.first_reward_step = number
+        number = result.count(decision.behaviour, observation, env.spec.value_names)
         self._episode_score = observation.values[0]
         total = self.score
-        result.inventory = dict(zip(env.spec.value_names[1:], observation.values[1:]))
         self._note(number, decision, observation)
         outcome = observation
         if observation.episode_end:
@@ -196,8 +205,8 @@ def prepare(level: Level, config: AgentConfig, seed: int, slippery: Optional[flo
     return env, agent
 
 
-def summary(result: RunResult, agent: NaceAgent) -> dict:
-    """The figures of a run, as `nace run --json` prints them."""
+def summary(result: RunResult, rules: int) -> dict:
+    """The figures of a run, as `nace run --json` (and `nace oracle --json`) prints them."""
     return {
         "level": result.level,
         "seed": result.seed,
@@ -205,13 +214,14 @@ def summary(result: RunResult, agent: NaceAgent) -> dict:
         "timesteps": result.timesteps,
         "score": result.score,
         "inventory": result.inventory,
-        "rules": len(agent.knowledge.rules),
+        "rules": rules,
         "seconds": round(result.seconds, 3),
         "steps_per_second": round(result.steps_per_second, 1),
         "behaviours": dict(result.behaviours),
         "first_reward_step": result.first_reward_step,
         "episodes": result.episodes,
         "events": dict(result.events),
+        "objectives": result.objectives,
         "first_event_step": dict(result.first_event_step),
         "slowest_step_seconds": round(result.slowest_step, 4),
         "interrupted": result.interrupted,

@@ -52,6 +52,10 @@ class Observation:
     """Environment timesteps the step took (an adapter may make one action of several)."""
     timed_out: bool = False
     """The episode ended because its time ran out, not because of what happened in it."""
+    objectives: int = 0
+    """Times the step brought about the level's objective arrangement (the cup above the
+    table), however briefly; for people and evaluations, not part of what the agent learns
+    from (it knows the objective from its spec)."""
     payoff: Optional[float] = None
     """The environment's own reward for the step where it has one besides ``reward`` (MiniGrid's
     time-discounted reward); what an evaluation records. Not part of what the agent learns from."""

@@ -34,6 +34,8 @@ class Outcome:
     score: int = 0
     items: dict[str, int] = field(default_factory=dict)
     events: list[str] = field(default_factory=list)
+    objectives: int = 0
+    """Times the level's objective arrangement came about, however briefly."""
 
 
 class Board:
@@ -48,6 +50,9 @@ class Board:
         self.rng = rng
         self.held: dict[str, int] = {item: 0 for item in items}
         self.outcome = Outcome()
+        objective = level.objective
+        self._objective = None if objective is None else (
+            objective.first, objective.second, objective.offset)
 
     # --- queries ---
     def type_at(self, pos: Pos) -> ObjectType:
@@ -65,6 +70,16 @@ class Board:
     # --- changes ---
     def put(self, pos: Pos, type_name: str) -> None:
         self.cells[pos[0]][pos[1]] = type_name
+        if self._objective is not None and type_name in self._objective[:2]:
+            self._count_objective(pos, type_name)
+
+    def _count_objective(self, pos: Pos, type_name: str) -> None:
+        """The object just put at ``pos`` completes the objective with its partner."""
+        first, second, (dr, dc) = self._objective
+        if type_name == first and self.type_at((pos[0] + dr, pos[1] + dc)).name == second:
+            self.outcome.objectives += 1
+        elif type_name == second and self.type_at((pos[0] - dr, pos[1] - dc)).name == first:
+            self.outcome.objectives += 1
 
     def move_agent(self, pos: Pos) -> None:
         agent_name = self.cells[self.agent[0]][self.agent[1]]
@@ -131,6 +146,10 @@ class GridWorld:
         self.score = 0
         self.steps = 0
         self.done = False
+        # Only a self-moving object makes one (a cat turning, a pong ball re-entering), so a
+        # level with none at the start never needs the per-step scan for them.
+        self._moves_itself = any(TYPES_BY_NAME[name].motion is not None
+                                 for name in level.object_names())
 
     # --- the environment interface ---
     def reset(self, seed: Optional[int] = None) -> Observation:
@@ -153,8 +172,9 @@ class GridWorld:
         if self.slippery and self.rng.random() < self.slippery:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
         self._move_agent(DIRECTIONS[action])
-        movers = [(r, c, name) for r, row in enumerate(board.cells) for c, name in enumerate(row)
-                  if TYPES_BY_NAME[name].motion is not None]
+        movers = [] if not self._moves_itself else [
+            (r, c, name) for r, row in enumerate(board.cells) for c, name in enumerate(row)
+            if TYPES_BY_NAME[name].motion is not None]
         for r, c, name in movers:
             if board.cells[r][c] == name:
                 TYPES_BY_NAME[name].motion(board, (r, c))
@@ -170,7 +190,8 @@ class GridWorld:
             timed_out = False
             self.done = True
         self.done = self.done or timed_out
-        return self._observe(outcome.score, tuple(outcome.events), timed_out)
+        return self._observe(outcome.score, tuple(outcome.events), timed_out,
+                             outcome.objectives)
 
     # --- inside ---
     def _move_agent(self, direction: Pos) -> None:
@@ -198,8 +219,8 @@ class GridWorld:
         if kind.respawns == "free":
             board.respawn(kind.name, board.random_free_cell())
 
-    def _observe(self, reward: int, events: tuple[str, ...],
-                 timed_out: bool = False) -> Observation:
+    def _observe(self, reward: int, events: tuple[str, ...], timed_out: bool = False,
+                 objectives: int = 0) -> Observation:
         board = self.board
         (ar, ac), (side, updown) = board.agent, self.level.view
         top, left = max(0, ar - updown), max(0, ac - side)
@@ -209,7 +230,29 @@ class GridWorld:
         values = (self.score,) + tuple(board.held[item] for item in self.items)
         return Observation(window=window, origin=(top, left), agent=board.agent,
                            values=values, reward=reward, episode_end=self.done, events=events,
-                           timed_out=timed_out)
+                           timed_out=timed_out, objectives=objectives)
+
+    # --- for searches over the world's own states (the all-knowing reference) ---
+    def copy(self, rng: np.random.Generator) -> "GridWorld":
+        """A copy of the running level whose future is its own: the same cells, values and
+        time, random draws from ``rng`` and no slipping. The agent never sees one."""
+        twin = object.__new__(GridWorld)
+        twin.__dict__.update(self.__dict__)
+        twin.slippery = 0.0
+        twin.rng = rng
+        board = object.__new__(Board)
+        board.__dict__.update(self.board.__dict__)
+        board.cells = [row[:] for row in self.board.cells]
+        board.held = dict(self.board.held)
+        board.rng = rng
+        board.outcome = Outcome()
+        twin.board = board
+        return twin
+
+    def state_key(self) -> tuple:
+        """What tells two states of the running level apart: cells and held items."""
+        board = self.board
+        return tuple(map(tuple, board.cells)), tuple(board.held.values())
 
     def render_rows(self) -> list[str]:
         """The whole map as glyph rows: for people watching, never for the agent."""
