@@ -18,17 +18,20 @@ and the agent's median steps per second.
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from levels import setting  # noqa: E402  (the --set parser of the level table)
 
 from nace_cli.agent.agent import NaceAgent  # noqa: E402
+from nace_cli.atomic import write_atomic  # noqa: E402
 from nace_cli.agent.config import AgentConfig  # noqa: E402
 from nace_cli.runner import run  # noqa: E402
 from nace_cli.study.reference import run_reference  # noqa: E402
@@ -57,6 +60,18 @@ def one_run(job: tuple) -> dict:
             result.steps_per_second, "slowest": result.slowest_step}
 
 
+def _cell_key(kind: str, size: tuple[int, int], map_seed: int, seed: int) -> str:
+    return f"{kind} {size[0]}x{size[1]} map {map_seed} seed {seed}"
+
+
+def _kept_reference(path: Optional[Path], steps: int) -> dict:
+    """The reference's runs kept in ``path`` for this many steps (none if it holds others)."""
+    if path is None or not path.exists():
+        return {}
+    kept = json.loads(path.read_text(encoding="utf-8"))
+    return kept["runs"] if kept.get("steps") == steps else {}
+
+
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--kinds", nargs="+", default=list(KINDS), choices=list(KINDS))
@@ -69,16 +84,30 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--verbose", action="store_true", help="one line per map as well")
     parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
                         help="agent settings other than the defaults")
+    parser.add_argument("--reference", type=Path, metavar="FILE.json",
+                        help="keep the reference's runs here: read them if the file holds "
+                             "them, else run them and write it (they do not depend on --set)")
     args = parser.parse_args(argv)
     sizes = [tuple(int(n) for n in text.split("x")) for text in args.sizes]
     settings = dict(setting(text) for text in args.set)
+    cells = [(kind, size, map_seed, seed) for kind in args.kinds for size in sizes
+             for map_seed in range(1, args.maps + 1) for seed in args.seeds]
+    kept = _kept_reference(args.reference, args.steps)
     jobs = [(who, kind, size, map_seed, seed, args.steps, settings)
-            for kind in args.kinds for size in sizes for map_seed in range(1, args.maps + 1)
-            for seed in args.seeds for who in ("nace", "reference")]
+            for kind, size, map_seed, seed in cells for who in ("nace", "reference")
+            if who == "nace" or _cell_key(kind, size, map_seed, seed) not in kept]
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(one_run, jobs, chunksize=1))
-    runs = {(r["who"], r["kind"], r["size"], r["map"], r["seed"]): r for r in results}
+    for row in results:
+        if row["who"] == "reference":
+            kept[_cell_key(row["kind"], tuple(row["size"]), row["map"], row["seed"])] = row
+    if args.reference is not None:
+        text = json.dumps({"steps": args.steps, "runs": kept}, sort_keys=True)
+        write_atomic(args.reference, lambda stream: stream.write(text))
+    results += [dict(kept[_cell_key(*cell)], size=cell[1]) for cell in cells]
+    runs = {(r["who"], r["kind"], tuple(r["size"]), r["map"], r["seed"]): r
+            for r in results}
     print(f"{args.steps} steps, maps 1-{args.maps}, agent seeds "
           f"{' '.join(map(str, args.seeds))}" + (f", {' '.join(args.set)}" if args.set else ""))
     print(f"{'kind':16} {'size':>6} {'nace':>7} {'ref':>7} {'ratio':>6} {'worst':>6} "

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
+from nace_cli.agent.caution import Caution
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
 from nace_cli.agent.observer import StepChanges, observe
@@ -66,6 +68,12 @@ class NaceAgent:
         """Steps taken and net reward gained in them, over every episode of this agent."""
         self._last_gain = -1
         """The time of the last gain: the cells not seen since may hold what it used up."""
+        self._stand_on: set[int] = set()
+        """Values of cells the agent has stepped onto (free floor, food, a key, ...)."""
+        self._moves: dict[str, Counter] = {}
+        """How far each action has moved the agent, and how often."""
+        self._left_behind: Counter = Counter()
+        """Values the agent has left behind where it stood: the most common is the floor."""
         self._overdue: Optional[int] = None
         """While the agent goes for a gain: the step by which the first plan of the run of
         plans promised it. Past it, the plans evidently rest on something wrong."""
@@ -85,9 +93,20 @@ class NaceAgent:
     def learn(self, observation: Observation) -> StepChanges:
         """Take in the observation that followed the last decision, and learn from it."""
         action = self.last_decision.action if self.last_decision else None
+        was_at = self.belief.agent
+        entered = int(self.belief.grid.flat[self.belief.flat(observation.agent)])
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        if observation.agent != was_at:
+            shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
+            if action is not None and abs(shift[0]) + abs(shift[1]) == 1:
+                self._moves.setdefault(action, Counter())[shift] += 1
+            if entered:
+                self._stand_on.add(entered)
+            left = int(self.belief.grid.flat[self.belief.flat(was_at)])
+            if left:
+                self._left_behind[left] += 1
         self._track_gains(observation)
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
@@ -197,8 +216,10 @@ class NaceAgent:
                         for a in state.anchors if cells[a] == agent_code), default=0)
 
         config = self.config
+        caution = self.caution(predictor)
         found = search(predictor, start, self.spec.actions, age, config.horizon,
-                       config.queue_bound, config.max_states, self.loss_steps())
+                       config.queue_bound, config.max_states, self.loss_steps(),
+                       caution.allows if caution is not None else None)
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
@@ -218,6 +239,15 @@ class NaceAgent:
                             plan.final if plan else expected, certainty, found.states)
         self.last_decision = decision
         return decision
+
+    def caution(self, predictor: Predictor) -> Optional[Caution]:
+        """What tells the planner a step moves an object for good (``caution.py``); None
+        when switched off, or before the agent has moved at all."""
+        if not self.config.cautious_experiments or not self._left_behind:
+            return None
+        floor = self._left_behind.most_common(1)[0][0]
+        moves = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
+        return Caution(predictor, moves, self._stand_on, floor)
 
     def loss_steps(self) -> float:
         """What one point of certain loss is worth in steps when it buys a shorter way to a

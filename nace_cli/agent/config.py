@@ -42,6 +42,13 @@ class AgentConfig:
     paid_shortcuts: bool = True
     """Take a plan to a gain through a certain loss (an electric fence) when the steps it saves
     are worth more than the loss, at the reward per step gained so far."""
+    cautious_experiments: bool = True
+    """Leave out of curious and exploring plans any certain step that moves an object where
+    the agent's rules cannot move it back (a ball pushed against a wall)."""
+    behind_blockers: bool = True
+    """When an object stops the agent, the rule learned includes what stands behind it (the
+    wall behind a ball), not only the object: otherwise one ball against a wall teaches that
+    balls never move."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

@@ -251,6 +251,9 @@ class Hypothesizer:
         placed: set[tuple[int, int]] = set()
         direction = DIRECTION.get(step.action)
         surprised = step.changed | step.mismatched
+        before = step.before
+        focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
+        agent_code = codebook.codes.get(agent_glyph) if agent_glyph else None
         own: list[tuple[int, int]] = []
         if direction and agent_glyph is not None:
             # what the agent did happens along its line of movement: where it stood, where it
@@ -265,6 +268,14 @@ class Hypothesizer:
             if ahead or surprised[line[0]]:
                 # where the agent stood is part of what it did, with what changed right ahead
                 own = [line[0]] + ahead
+                if self.config.behind_blockers and len(own) == 2 and not step.changed[line[0]]:
+                    # an object that stopped the agent may have been stopped itself, by what
+                    # stands behind it (a ball against a wall): that is part of the cause
+                    blocker, behind = line[1], line[2]
+                    value = int(before[PAD + blocker[0], PAD + blocker[1]])
+                    if value in focus_codes and value != agent_code and _inside(behind, step) \
+                            and int(before[PAD + behind[0], PAD + behind[1]]) != UNKNOWN:
+                        own.append(behind)
                 clusters.append(own)
                 placed.update(own)
         for start in changed:
@@ -296,9 +307,6 @@ class Hypothesizer:
                     joined = True
             if not joined:
                 clusters.append([cell])
-        before = step.before
-        focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
-        agent_code = codebook.codes.get(agent_glyph) if agent_glyph else None
         if not clusters and direction and step.values_before != step.values_after:
             # only values changed (a delivery, a bump that scored): the agent is the cause
             clusters.append([step.agent_before])

@@ -39,11 +39,14 @@ class SearchResult:
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            age: Callable[[Prediction], int], horizon: int, queue_bound: int,
-           max_states: int, loss_steps: float = 0.0) -> SearchResult:
+           max_states: int, loss_steps: float = 0.0,
+           allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None
+           ) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
-    :func:`shortcut`."""
+    :func:`shortcut`. ``allows(state, predicted, action)``, where given, is asked of every
+    certain step that brings no gain; the search goes on from no state it refuses."""
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
@@ -75,6 +78,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
             if key in seen:
                 continue
             seen.add(key)
+            if allows is not None and not allows(state, predicted, action):
+                continue
             gained = age(predicted)
             if result.explore is None or gained > result.explore.score:
                 result.explore = Plan(plan_actions, predicted, gained)

@@ -14,7 +14,10 @@ Where it is not optimal:
   counts for nothing in the choice;
 - it does not know the dice: where food will reappear is a guess until it does;
 - the search is bounded (``horizon`` steps deep, ``max_states`` states); past that it walks
-  at random (seeded, never into a loss) for ``retry_after`` steps, then searches again;
+  at random (seeded, never into a loss) for ``retry_after`` steps, then searches again,
+  waiting twice as long after each search in a row that finds nothing. On soccer fields of
+  24 x 12 with six balls the budget is often spent before a way to the goal is found (the
+  queue holds every arrangement of the balls the agent's walk can make);
 - a move that enables a later gain but earns nothing itself within the horizon (taking a
   key for a door farther than that) is never made.
 """
@@ -46,7 +49,8 @@ class ReferenceConfig:
     max_states: int = 50_000
     """Most distinct states one search visits."""
     retry_after: int = 10
-    """Steps walked at random after a search that found no gain, before the next search."""
+    """Steps walked at random after a search that found no gain, before the next search;
+    doubled after each search in a row that finds none."""
 
 
 def run_reference(world: GridWorld, steps: int, seed: int,
@@ -66,6 +70,7 @@ def run_reference(world: GridWorld, steps: int, seed: int,
     expected: list[tuple] = []
     episode_score = 0
     wander = 0
+    failures = 0  # searches in a row that found no gain
     try:
         for _ in range(steps):
             tick = time.perf_counter()
@@ -75,7 +80,8 @@ def run_reference(world: GridWorld, steps: int, seed: int,
                 found = shortest_gain(world, config.horizon, config.max_states)
                 plan, expected = list(found.plan), list(found.expected)
                 expected.insert(0, world.state_key())
-                wander = 0 if plan else config.retry_after
+                failures = 0 if plan else failures + 1
+                wander = 0 if plan else config.retry_after * 2 ** (failures - 1)
             if plan and not wander:
                 action, behaviour = plan.pop(0), SEARCH
                 expected.pop(0)

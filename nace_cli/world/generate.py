@@ -18,7 +18,7 @@ from __future__ import annotations
 import random
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Optional
+from typing import Callable, Optional
 
 from nace_cli.errors import LevelError
 from nace_cli.world.level import MAX_COLS, MAX_ROWS, parse_level
@@ -318,7 +318,7 @@ KINDS: dict[str, Kind] = {kind.name: kind for kind in (
     Kind("egg-delivery", "eggs in nests, to bring to the chickens", _lay_eggs,
          {"eggs": lambda area: 2 + area // 40, "chickens": lambda area: 1}),
     Kind("soccer", "balls to push into a goal", _lay_soccer,
-         {"balls": lambda area: max(1, round(area / 40))}),
+         {"balls": lambda area: 2 + area // 50}),
     Kind("electric-fences", "food behind electric fences that cost a point to cross",
          _lay_fences, {"fences": lambda area: area * 3 // 10, "foods": lambda area: 1},
          wall_share=1 / 20),
@@ -326,8 +326,8 @@ KINDS: dict[str, Kind] = {kind.name: kind for kind in (
          {"boxes": lambda area: 1 + area // 40},
          header=("episode-length: 300", "ends-when-gone: box")),
 )}
-COUNT_NAMES = ("walls",) + tuple(sorted({name for kind in KINDS.values() for name in kind.counts}))
-"""Every count any kind takes; ``walls`` (scattered walls) applies to all."""
+NEEDED = ("foods", "keys", "balls", "boxes", "eggs", "chickens", "batteries", "doors")
+"""Counts that cannot be 0: without one of these a map has no gain to be had."""
 
 
 def generate(kind: str, width: int = 12, height: int = 7, seed: int = 1,
@@ -353,7 +353,7 @@ def generate(kind: str, width: int = 12, height: int = 7, seed: int = 1,
     chosen = {name: default(area) for name, default in spec.counts.items()}
     chosen["walls"] = int(area * spec.wall_share)
     chosen.update(given)
-    for name in ("foods", "keys", "balls", "boxes", "eggs", "chickens", "batteries", "doors"):
+    for name in NEEDED:
         if name in chosen and chosen[name] < 1:
             raise LevelError(f"{kind} levels need at least one of {name}: none could be solved")
     objects = sum(value for name, value in chosen.items() if name != "walls")
@@ -405,7 +405,3 @@ def _solvable(text: str) -> bool:
     world = GridWorld(parse_level(text))
     world.reset(0)
     return bool(shortest_gain(world, SOLVE_HORIZON, SOLVE_STATES).plan)
-
-
-def kinds() -> Iterable[Kind]:
-    return KINDS.values()

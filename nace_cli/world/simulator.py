@@ -148,6 +148,8 @@ class GridWorld:
         self.done = False
         # Only a self-moving object makes one (a cat turning, a pong ball re-entering), so a
         # level with none at the start never needs the per-step scan for them.
+        self._blind = False
+        """A copy for a search draws no view window: nobody looks at it."""
         self._moves_itself = any(TYPES_BY_NAME[name].motion is not None
                                  for name in level.object_names())
 
@@ -225,8 +227,9 @@ class GridWorld:
         (ar, ac), (side, updown) = board.agent, self.level.view
         top, left = max(0, ar - updown), max(0, ac - side)
         bottom, right = min(board.height, ar + updown + 1), min(board.width, ac + side + 1)
-        window = tuple("".join(self._glyph[name] for name in board.cells[r][left:right])
-                       for r in range(top, bottom))
+        window = () if self._blind else tuple(
+            "".join(self._glyph[name] for name in board.cells[r][left:right])
+            for r in range(top, bottom))
         values = (self.score,) + tuple(board.held[item] for item in self.items)
         return Observation(window=window, origin=(top, left), agent=board.agent,
                            values=values, reward=reward, episode_end=self.done, events=events,
@@ -235,11 +238,13 @@ class GridWorld:
     # --- for searches over the world's own states (the all-knowing reference) ---
     def copy(self, rng: np.random.Generator) -> "GridWorld":
         """A copy of the running level whose future is its own: the same cells, values and
-        time, random draws from ``rng`` and no slipping. The agent never sees one."""
+        time, random draws from ``rng``, no slipping, and observations without a view
+        window. The agent never sees one."""
         twin = object.__new__(GridWorld)
         twin.__dict__.update(self.__dict__)
         twin.slippery = 0.0
         twin.rng = rng
+        twin._blind = True
         board = object.__new__(Board)
         board.__dict__.update(self.board.__dict__)
         board.cells = [row[:] for row in self.board.cells]

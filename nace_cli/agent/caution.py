@@ -1,0 +1,125 @@
+"""Caution: an experiment is not worth an object that can never be brought back.
+
+A curious agent that pushes a ball against a wall to see what the wall does to it has lost
+the ball for good: nothing can stand between the wall and the ball to push it back. The
+paper's agent has no notion of that. Here the planner asks the agent's own rules, of every
+certain step that moves an object, whether it could be undone: whether moves the rules
+foresee, each the agent stepping into the object from a cell where it could stand (a ball
+pushed on, a cup swapped back), bring the object back where it was, straight back or round
+a corner. The search goes on from no state such a
+step leads to. A step that brings a gain is not asked (the gain is what the object is for),
+nor is the last, unsure step of a curious plan: it is the experiment itself, and what it
+does is not known, so neither is whether it can be undone.
+
+Everything it uses is learned: which values are objects (the focus values), which cells the
+agent can stand on (values it has stepped onto), what it leaves behind when it moves, how far
+each action moves it, and what each action does (its rules). What it does not check: that the
+agent can reach the cell it would push from, and changes that are not moves (a key spent in a
+door is gone, and so is the way to the other door).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Iterable
+
+from nace_cli.agent.predictor import Prediction, Predictor
+
+
+UNDO_POSITIONS = 24
+"""Most cells of the object's way back one check looks at."""
+
+
+class Caution:
+    """Tells the planner whether a step can be undone, by the agent's own rules; made once
+    per decision, with what the agent has learned of where it can stand and how it moves."""
+
+    def __init__(self, predictor: Predictor, moves: dict[str, tuple[int, int]],
+                 stand_on: Iterable[int], floor: int) -> None:
+        self.predictor = predictor
+        width = predictor.width
+        self.moves = tuple((action, dr * width + dc) for action, (dr, dc) in moves.items())
+        """Each action that moves the agent, with the flat step it moves it by."""
+        self.stand_on = frozenset(stand_on)
+        self.floor = floor
+        self.objects = predictor.focus_codes - {predictor.self_code}
+        self.verdicts: dict[tuple, bool] = {}
+        self.checks = 0
+
+    def allows(self, before: Prediction, after: Prediction, action: str) -> bool:
+        """False when the step from ``before`` to ``after`` moves an object one cell, by a
+        rule about the agent, to where the agent's rules cannot bring it back."""
+        old, new = before.cells, after.cells
+        objects = self.objects
+        width = self.predictor.width
+        candidates = []
+        for cell in after.anchors:
+            code = new[cell]
+            if code in objects and old[cell] != code:
+                for step in (1, -1, width, -width):
+                    origin = cell + step
+                    if old[origin] == code and new[origin] != code:
+                        candidates.append((origin, cell))
+                        break
+        if not candidates:
+            return True
+        explained = self.predictor.predict(old, before.anchors, before.inventory, action,
+                                           explain=True)
+        me = self.predictor.self_code
+        for origin, target in candidates:
+            compiled = explained.applied.get(target) if explained is not None else None
+            if compiled is None or not any(v == me for _, v in compiled[0].conditions):
+                continue  # the world's own doing (a cat walking), not the agent's
+            if not self._undoable(after, origin, target):
+                return False
+        return True
+
+    def _undoable(self, state: Prediction, origin: int, target: int) -> bool:
+        """Whether moves the agent's rules foresee for certain, each the agent stepping into
+        the object from a cell it could stand on, bring the object from ``target`` back to
+        ``origin`` (round corners too, within :data:`UNDO_POSITIONS` cells)."""
+        predictor = self.predictor
+        me = predictor.self_code
+        cells = bytearray(state.cells)
+        anchors = [a for a in state.anchors if cells[a] != me]
+        for a in state.anchors:
+            if cells[a] == me:
+                cells[a] = self.floor  # where the agent stands now is beside the point
+        key = (bytes(cells), origin, target, state.inventory)
+        verdict = self.verdicts.get(key)
+        if verdict is not None:
+            return verdict
+        self.checks += 1
+        code = cells[target]
+        others = [a for a in anchors if a != target]
+        cells[target] = self.floor
+        floor_map = bytes(cells)
+        reached = {target}
+        queue = deque([target])
+        verdict = False
+        width = predictor.width
+        while queue and not verdict and len(reached) < UNDO_POSITIONS:
+            at = queue.popleft()
+            for action, step in self.moves:
+                stand = at - step  # the agent steps into the object from here
+                if floor_map[stand] not in self.stand_on:
+                    continue
+                there = bytearray(floor_map)
+                there[at], there[stand] = code, me
+                placed = tuple(a for a in others if a != stand) + (at, stand)
+                back = predictor.predict(bytes(there), placed, state.inventory, action)
+                if back is None or back.certainty < 1.0 or back.cells[at] == code:
+                    continue
+                # pushed on, or swapped back to where the agent stood (a cup)
+                to = next((at + d for d in (1, -1, width, -width)
+                           if back.cells[at + d] == code and there[at + d] != code), None)
+                if to is None:
+                    continue
+                if to == origin:
+                    verdict = True
+                    break
+                if to not in reached:
+                    reached.add(to)
+                    queue.append(to)
+        self.verdicts[key] = verdict
+        return verdict

@@ -1,0 +1,118 @@
+"""Dead ends a curious agent walks into, and the mechanisms that keep it out of them
+(docs/agent.md: "Cautious experiments", "What stands behind a blocker")."""
+
+from __future__ import annotations
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.caution import Caution
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.predictor import Prediction
+from nace_cli.runner import AgentRun
+from nace_cli.world.level import parse_level
+from nace_cli.world.simulator import GridWorld
+
+MAP_A = """name: map-a
+map:
+oooooooooooooooo
+ox             o
+o              o
+o           0  o
+o              o
+o H            o
+oooooooooooooooo
+"""
+
+
+def scripted(level_text: str, actions: str, **settings) -> tuple[NaceAgent, AgentRun]:
+    """A run on the level in which a person takes ``actions`` (l r u d) for the agent."""
+    world = GridWorld(parse_level(level_text))
+    agent = NaceAgent(world.spec, AgentConfig(**settings), seed=1)
+    stepper = AgentRun(world, agent, seed=1)
+    names = {"l": "left", "r": "right", "u": "up", "d": "down"}
+    for key in actions:
+        stepper.step(names[key])
+    return agent, stepper
+
+
+def test_a_ball_pushed_against_a_wall_first_does_not_teach_that_balls_never_move():
+    level = """map:
+oooooooooooooo
+o            o
+o x0o        o
+o         0  o
+o            o
+oooooooooooooo
+"""
+    # a step down and back teaches moving; then blocked by the ball with a wall behind it;
+    # then beside the other ball, in the open
+    for behind, unsure in ((True, True), (False, False)):
+        agent, _ = scripted(level, "du" + "r" + "d" + "r" * 7, behind_blockers=behind)
+        assert agent.belief.agent == (3, 9)
+        push = agent.imagine("right")  # None: certain that nothing happens
+        assert (push is not None and push.certainty < 1.0) is unsure, behind
+        blocked = [rule for rule in agent.knowledge.rules
+                   if rule.action == "right" and {g for _, _, g in rule.conditions} >= {"x", "0"}]
+        assert any("o" in {g for _, _, g in rule.conditions} for rule in blocked) is behind
+
+
+def predicted(agent: NaceAgent, at: tuple[int, int], ball: tuple[int, int],
+              walls: tuple[tuple[int, int], ...] = ()) -> Prediction:
+    """The agent's present state with the agent and the ball moved to ``at`` and ``ball``,
+    and walls added at ``walls``."""
+    predictor, start = agent.model()
+    codes, belief = agent.codebook.codes, agent.belief
+    cells = bytearray(start.cells)
+    for cell in start.anchors:
+        if cells[cell] in (codes["x"], codes["0"]):
+            cells[cell] = codes[" "]
+    for wall in walls:
+        cells[belief.flat(wall)] = codes["o"]
+    cells[belief.flat(ball)], cells[belief.flat(at)] = codes["0"], codes["x"]
+    anchors = tuple(a for a in start.anchors if start.cells[a] not in (codes["x"], codes["0"]))
+    return Prediction(bytes(cells), anchors + (belief.flat(ball), belief.flat(at)),
+                      start.inventory, 1.0, 0.0, False)
+
+
+def test_caution_refuses_a_push_that_puts_a_ball_against_a_wall_and_allows_the_rest():
+    level = """map:
+oooooooooo
+o        o
+o  x0    o
+o        o
+o        o
+oooooooooo
+"""
+    # a step each way teaches how the agent moves; one push in the open, pushing every way
+    agent, _ = scripted(level, "dulrr")
+    predictor, _ = agent.model()
+    caution = agent.caution(predictor)
+    assert isinstance(caution, Caution)
+
+    def allowed(at, ball, action, walls=()):
+        before = predicted(agent, at, ball, walls)
+        after = predictor.predict(before.cells, before.anchors, before.inventory, action)
+        assert after is not None and after.certainty == 1.0
+        return caution.allows(before, after, action)
+
+    assert allowed((3, 4), (3, 5), "right")      # into the open: it can be pushed back
+    assert allowed((1, 3), (2, 3), "down")
+    assert not allowed((3, 5), (2, 5), "up")     # against the top wall: nothing gets behind it
+    assert not allowed((3, 3), (3, 2), "left")   # against the left wall
+    assert allowed((1, 3), (1, 4), "right")      # along the wall it already rests on
+    # a wall where the agent would stand to push it straight back: back round the corner
+    assert allowed((1, 5), (2, 5), "down", walls=((4, 5),))
+    assert not allowed((1, 5), (2, 5), "down", walls=((4, 5), (3, 4), (3, 6)))
+
+
+def test_map_a_is_scored_on_once_a_curious_agent_no_longer_corners_the_ball():
+    # The issue's map A: within 30 steps the paper's agent pushes the ball against the right
+    # wall, from where it can never reach the goal.
+    world = GridWorld(parse_level(MAP_A))
+    agent = NaceAgent(world.spec, AgentConfig(), seed=1)
+    stepper = AgentRun(world, agent, seed=1)
+    stepper.run(300)
+    assert stepper.finish().score >= 5
+    careless = NaceAgent(world.spec, AgentConfig(cautious_experiments=False), seed=1)
+    stepper = AgentRun(GridWorld(parse_level(MAP_A)), careless, seed=1)
+    stepper.run(150)
+    assert stepper.finish().score == 0
