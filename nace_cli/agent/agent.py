@@ -109,7 +109,9 @@ class NaceAgent:
                 self._left_behind[left] += 1
         self._track_gains(observation)
         self._track_focus(step)
-        self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied)
+        floor = self._left_behind.most_common(1)[0][0] if self._left_behind else None
+        self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied,
+                                floor)
         self.last_step = step
         return step
 

@@ -146,14 +146,17 @@ class Hypothesizer:
         self.independence = independence
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
-              focus: Focus, applied: Optional[dict[tuple[int, int], Rule]]) -> None:
+              focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
+              floor: Optional[int] = None) -> None:
+        """Weigh the rules against the step and make new ones from it; ``floor`` is the code
+        of what the agent leaves behind when it moves, if it has moved yet."""
         knowledge.last_step = StepLearning()
         if step.action is None:
             return
         self._weigh(knowledge, step, codebook)
         agent_glyph = focus.value
         made: list[tuple[tuple[int, int], Rule]] = []
-        for cluster in self._clusters(step, codebook, focus, agent_glyph):
+        for cluster in self._clusters(step, codebook, focus, agent_glyph, floor):
             rules = self._rules_from(cluster, step, codebook, agent_glyph)
             if not any(step.changed[cell] for cell in cluster):
                 # a failed prediction where nothing changed says something about what the
@@ -245,7 +248,8 @@ class Hypothesizer:
 
     # --- rule creation --------------------------------------------------------------------
     def _clusters(self, step: StepChanges, codebook: Codebook, focus: Focus,
-                  agent_glyph: Optional[str]) -> list[list[tuple[int, int]]]:
+                  agent_glyph: Optional[str],
+                  floor: Optional[int] = None) -> list[list[tuple[int, int]]]:
         changed = [tuple(p) for p in np.argwhere(step.changed).tolist()]
         clusters: list[list[tuple[int, int]]] = []
         placed: set[tuple[int, int]] = set()
@@ -270,11 +274,15 @@ class Hypothesizer:
                 own = [line[0]] + ahead
                 if self.config.behind_blockers and len(own) == 2 and not step.changed[line[0]]:
                     # an object that stopped the agent may have been stopped itself, by what
-                    # stands behind it (a ball against a wall): that is part of the cause
+                    # stands behind it (a ball against a wall): that is part of the cause,
+                    # unless nothing stands there but the floor, or the object is one seen
+                    # to change by itself (a cat in the way is in the way)
                     blocker, behind = line[1], line[2]
                     value = int(before[PAD + blocker[0], PAD + blocker[1]])
-                    if value in focus_codes and value != agent_code and _inside(behind, step) \
-                            and int(before[PAD + behind[0], PAD + behind[1]]) != UNKNOWN:
+                    still = focus.members.get(codebook.glyph(value), 1) == 0
+                    if still and value != agent_code and _inside(behind, step) \
+                            and int(before[PAD + behind[0], PAD + behind[1]]) not in (
+                                UNKNOWN, floor):
                         own.append(behind)
                 clusters.append(own)
                 placed.update(own)
