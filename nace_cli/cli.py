@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import dataclasses
 import functools
+import inspect
 import json
 import shutil
 import sys
@@ -93,41 +93,73 @@ SEED = typer.Option(0, min=0, help="Seed of the world and the agent: same seed, 
 SAVE = typer.Option(None, help="Where to save the knowledge (default: .nace/LEVEL.json).")
 LOAD = typer.Option(None, help="Start from saved knowledge, and go on.")
 NO_SAVE = typer.Option(False, "--no-save", help="Do not save the knowledge.")
-HORIZON = typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched.")
-QUEUE_BOUND = typer.Option(AgentConfig.queue_bound, min=1,
-                           help="Most states waiting in the planner's queue.")
-MAX_STATES = typer.Option(AgentConfig.max_states, min=1,
-                          help="Most predicted states one search visits.")
-THRESHOLD = typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
-                         help="Truth expectation a rule needs to be used.")
-WORLD_CURIOSITY = typer.Option(
-    False, "--world-curiosity/--no-world-curiosity",
-    help="Also plan toward uncertain changes the agent does not cause.")
-ENCOUNTER_CURIOSITY = typer.Option(
-    True, "--encounter-curiosity/--no-encounter-curiosity",
-    help="Be curious about the world's changes where the agent stands in their way.")
-STALE_AFTER_GAIN = typer.Option(
-    True, "--stale-after-gain/--no-stale-after-gain",
-    help="After a gain, explore the nearest cell not seen since, not the stalest.")
-PAID_SHORTCUTS = typer.Option(
-    True, "--paid-shortcuts/--no-paid-shortcuts",
-    help="Go to a gain through a certain loss when the steps saved are worth more.")
 SLIPPERY = typer.Option(None, min=0.0, max=1.0,
                         help="Probability that an action is replaced by a random one.")
-ROTATIONS = typer.Option(None, "--rotations/--no-rotations",
-                         help="Rotated rule variants (default: the level's).")
-ACTION_INDEPENDENCE = typer.Option(
-    None, "--action-independence/--no-action-independence",
-    help="Copies of external-change rules for every action (default: the level's).")
-SPATIAL_EQUIVARIANCE = typer.Option(
-    True, "--spatial-equivariance/--no-spatial-equivariance",
-    help="Rules apply anywhere; off: each rule only where it was learned.")
-ATTENTIONAL_BIAS = typer.Option(
-    True, "--attentional-bias/--no-attentional-bias",
-    help="Learn from changed or mispredicted cells only; off: from every seen cell.")
-STATE_TRACKING = typer.Option(
-    True, "--state-tracking/--no-state-tracking",
-    help="Remember cells outside the view; off: only the current window is known.")
+AGENT_OPTIONS: dict[str, tuple[object, object]] = {
+    "horizon": (int, typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched.")),
+    "queue_bound": (int, typer.Option(AgentConfig.queue_bound, min=1,
+                                      help="Most states waiting in the planner's queue.")),
+    "max_states": (int, typer.Option(AgentConfig.max_states, min=1,
+                                     help="Most predicted states one search visits.")),
+    "threshold": (float, typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
+                                      help="Truth expectation a rule needs to be used.")),
+    "world_curiosity": (bool, typer.Option(
+        False, "--world-curiosity/--no-world-curiosity",
+        help="Also plan toward uncertain changes the agent does not cause.")),
+    "encounter_curiosity": (bool, typer.Option(
+        True, "--encounter-curiosity/--no-encounter-curiosity",
+        help="Be curious about the world's changes where the agent stands in their way.")),
+    "stale_after_gain": (bool, typer.Option(
+        True, "--stale-after-gain/--no-stale-after-gain",
+        help="After a gain, explore the nearest cell not seen since, not the stalest.")),
+    "paid_shortcuts": (bool, typer.Option(
+        True, "--paid-shortcuts/--no-paid-shortcuts",
+        help="Go to a gain through a certain loss when the steps saved are worth more.")),
+    "cautious_experiments": (bool, typer.Option(
+        True, "--cautious-experiments/--no-cautious-experiments",
+        help="Never move an object for good out of curiosity (a ball against a wall).")),
+    "behind_blockers": (bool, typer.Option(
+        True, "--behind-blockers/--no-behind-blockers",
+        help="When an object stops the agent, learn what stands behind it too.")),
+    "rotations": (Optional[bool], typer.Option(
+        None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
+    "action_independence": (Optional[bool], typer.Option(
+        None, "--action-independence/--no-action-independence",
+        help="Copies of external-change rules for every action (default: the level's).")),
+    "spatial_equivariance": (bool, typer.Option(
+        True, "--spatial-equivariance/--no-spatial-equivariance",
+        help="Rules apply anywhere; off: each rule only where it was learned.")),
+    "attentional_bias": (bool, typer.Option(
+        True, "--attentional-bias/--no-attentional-bias",
+        help="Learn from changed or mispredicted cells only; off: from every seen cell.")),
+    "state_tracking": (bool, typer.Option(
+        True, "--state-tracking/--no-state-tracking",
+        help="Remember cells outside the view; off: only the current window is known.")),
+}
+"""The agent's parameters as options, declared once for every command that runs the agent."""
+AGENT = AgentConfig()
+"""Stands for the agent's options in a command's signature (see :func:`takes_agent_options`)."""
+
+
+def takes_agent_options(command: Callable) -> Callable:
+    """Give ``command`` the options of :data:`AGENT_OPTIONS` in place of its ``agent_config``
+    parameter, and call it with the config they make."""
+    signature = inspect.signature(command)
+    kept = [p for p in signature.parameters.values() if p.name != "agent_config"]
+    added = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=option,
+                               annotation=annotation)
+             for name, (annotation, option) in AGENT_OPTIONS.items()]
+
+    @functools.wraps(command)
+    def run(*args, **kwargs):
+        settings = {name: kwargs.pop(name) for name in AGENT_OPTIONS if name in kwargs}
+        return command(*args, agent_config=AgentConfig(**settings), **kwargs)
+
+    run.__signature__ = signature.replace(parameters=kept + added)
+    annotations = dict(getattr(command, "__annotations__", {}))
+    annotations.pop("agent_config", None)
+    run.__annotations__ = annotations
+    return run
 
 
 @dataclass
@@ -152,12 +184,6 @@ class Setup:
         return str(self.target)
 
 
-def _agent_settings(options: dict) -> AgentConfig:
-    """The agent's config from a command's options: those named as its fields."""
-    names = {field.name for field in dataclasses.fields(AgentConfig)}
-    return AgentConfig(**{name: value for name, value in options.items() if name in names})
-
-
 def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], no_save: bool,
             slippery: Optional[float], config: AgentConfig) -> Setup:
     """The level, the saved knowledge, where the knowledge goes, and a started run."""
@@ -172,6 +198,7 @@ def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], n
 
 @app.command("run")
 @reports_errors
+@takes_agent_options
 def run_command(
     level: str = typer.Argument(..., help=TARGET_HELP),
     steps: int = typer.Option(300, min=1, help="Steps to run."),
@@ -187,20 +214,8 @@ def run_command(
                                 help="Seconds to wait after each step in the live view; 0: "
                                      "as fast as it can go (drawing at most 30 frames a "
                                      "second)."),
-    horizon: int = HORIZON,
-    queue_bound: int = QUEUE_BOUND,
-    max_states: int = MAX_STATES,
-    threshold: float = THRESHOLD,
-    world_curiosity: bool = WORLD_CURIOSITY,
-    encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
-    stale_after_gain: bool = STALE_AFTER_GAIN,
-    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
-    rotations: Optional[bool] = ROTATIONS,
-    action_independence: Optional[bool] = ACTION_INDEPENDENCE,
-    spatial_equivariance: bool = SPATIAL_EQUIVARIANCE,
-    attentional_bias: bool = ATTENTIONAL_BIAS,
-    state_tracking: bool = STATE_TRACKING,
+    agent_config: AgentConfig = AGENT,
 ) -> None:
     """Let the NACE agent learn a level: observe, learn, plan, act, for --steps steps.
 
@@ -209,7 +224,7 @@ def run_command(
     Elsewhere it prints plain text frames. What it learned is saved at the end (and on
     Ctrl-C) as a knowledge file.
     """
-    setup = _set_up(level, seed, save, load, no_save, slippery, _agent_settings(locals()))
+    setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
     console = Console(stderr=json_output)
     stepper = setup.stepper
     if json_output:
@@ -236,6 +251,7 @@ def run_command(
 
 @app.command("step")
 @reports_errors
+@takes_agent_options
 def step_command(
     level: str = typer.Argument(..., help=TARGET_HELP),
     seed: int = SEED,
@@ -244,20 +260,8 @@ def step_command(
     no_save: bool = NO_SAVE,
     delay: float = typer.Option(0.1, min=0.0,
                                 help="Seconds between steps while running continuously (c)."),
-    horizon: int = HORIZON,
-    queue_bound: int = QUEUE_BOUND,
-    max_states: int = MAX_STATES,
-    threshold: float = THRESHOLD,
-    world_curiosity: bool = WORLD_CURIOSITY,
-    encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
-    stale_after_gain: bool = STALE_AFTER_GAIN,
-    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
-    rotations: Optional[bool] = ROTATIONS,
-    action_independence: Optional[bool] = ACTION_INDEPENDENCE,
-    spatial_equivariance: bool = SPATIAL_EQUIVARIANCE,
-    attentional_bias: bool = ATTENTIONAL_BIAS,
-    state_tracking: bool = STATE_TRACKING,
+    agent_config: AgentConfig = AGENT,
 ) -> None:
     """Step the NACE agent by hand, in an interactive terminal.
 
@@ -268,7 +272,7 @@ def step_command(
 
     The knowledge is saved on quit (unless --no-save).
     """
-    setup = _set_up(level, seed, save, load, no_save, slippery, _agent_settings(locals()))
+    setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
     console = Console()
     terminal.require_terminal(sys.stdin, console.file, command="nace step")
     _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
@@ -347,6 +351,7 @@ def rules_command(
 
 @app.command("eval")
 @reports_errors
+@takes_agent_options
 def eval_command(
     target: str = typer.Argument(..., help=TARGET_HELP),
     timesteps: int = typer.Option(1000, min=1, help="Environment timesteps per run."),
@@ -357,20 +362,8 @@ def eval_command(
     out: Optional[Path] = typer.Option(
         None, help="Write one CSV row per finished episode here (missing folders are made; "
                    "an existing file must be an evaluation CSV)."),
-    horizon: int = HORIZON,
-    queue_bound: int = QUEUE_BOUND,
-    max_states: int = MAX_STATES,
-    threshold: float = THRESHOLD,
-    world_curiosity: bool = WORLD_CURIOSITY,
-    encounter_curiosity: bool = ENCOUNTER_CURIOSITY,
-    stale_after_gain: bool = STALE_AFTER_GAIN,
-    paid_shortcuts: bool = PAID_SHORTCUTS,
     slippery: Optional[float] = SLIPPERY,
-    rotations: Optional[bool] = ROTATIONS,
-    action_independence: Optional[bool] = ACTION_INDEPENDENCE,
-    spatial_equivariance: bool = SPATIAL_EQUIVARIANCE,
-    attentional_bias: bool = ATTENTIONAL_BIAS,
-    state_tracking: bool = STATE_TRACKING,
+    agent_config: AgentConfig = AGENT,
     json_output: bool = typer.Option(False, "--json",
                                      help="Print exactly one JSON object: the summary."),
 ) -> None:
@@ -382,7 +375,7 @@ def eval_command(
     own reward, or a level's reward sum), the reward gained in that half where they never
     end. Also the timesteps to the first success, the episodes finished and the wall time.
     """
-    settings = EvalSettings(target, timesteps, runs, seed, _agent_settings(locals()), slippery)
+    settings = EvalSettings(target, timesteps, runs, seed, agent_config, slippery)
     check_target(settings)
     if out is not None:
         check_csv_output(out)

@@ -42,7 +42,9 @@ class Caution:
         """Each action that moves the agent, with the flat step it moves it by."""
         self.stand_on = frozenset(stand_on)
         self.floor = floor
-        self.objects = predictor.focus_codes - {predictor.self_code}
+        self.objects = predictor.focus_codes - {predictor.self_code, floor}
+        """What counts as an object: a focus value, but not the agent nor the floor (which
+        may have been unique once, in a first view that showed one free cell)."""
         self.verdicts: dict[tuple, bool] = {}
         self.checks = 0
 
