@@ -97,8 +97,13 @@ def main(argv: list[str]) -> None:
             for kind, size, map_seed, seed in cells for who in ("nace", "reference")
             if who == "nace" or _cell_key(kind, size, map_seed, seed) not in kept]
     started = time.perf_counter()
+    results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(one_run, jobs, chunksize=1))
+        for done, row in enumerate(pool.map(one_run, jobs, chunksize=1), start=1):
+            results.append(row)
+            print(f"\r{done}/{len(jobs)} runs, {time.perf_counter() - started:.0f} s",
+                  end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
     for row in results:
         if row["who"] == "reference":
             kept[_cell_key(row["kind"], tuple(row["size"]), row["map"], row["seed"])] = row

@@ -109,9 +109,8 @@ class NaceAgent:
                 self._left_behind[left] += 1
         self._track_gains(observation)
         self._track_focus(step)
-        floor = self._left_behind.most_common(1)[0][0] if self._left_behind else None
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied,
-                                floor)
+                                self._floor())
         self.last_step = step
         return step
 
@@ -245,11 +244,16 @@ class NaceAgent:
     def caution(self, predictor: Predictor) -> Optional[Caution]:
         """What tells the planner a step moves an object for good (``caution.py``); None
         when switched off, or before the agent has moved at all."""
-        if not self.config.cautious_experiments or not self._left_behind:
+        floor = self._floor()
+        if not self.config.cautious_experiments or floor is None:
             return None
-        floor = self._left_behind.most_common(1)[0][0]
         moves = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
         return Caution(predictor, moves, self._stand_on, floor)
+
+    def _floor(self) -> Optional[int]:
+        """The code of what the agent most often leaves behind where it stood; None before
+        it has moved (what it has learned of moving is not kept in knowledge files)."""
+        return self._left_behind.most_common(1)[0][0] if self._left_behind else None
 
     def loss_steps(self) -> float:
         """What one point of certain loss is worth in steps when it buys a shorter way to a
