@@ -116,3 +116,22 @@ def test_map_a_is_scored_on_once_a_curious_agent_no_longer_corners_the_ball():
     stepper = AgentRun(GridWorld(parse_level(MAP_A)), careless, seed=1)
     stepper.run(150)
     assert stepper.finish().score == 0
+
+
+def test_a_cup_swapped_with_the_agent_can_be_swapped_back():
+    level = """map:
+oooooooooo
+o        o
+o  xu    o
+o        o
+o        o
+oooooooooo
+"""
+    agent, _ = scripted(level, "dulrr")  # the last step swaps agent and cup
+    assert agent.belief.rows()[2][3:5] == "ux"
+    predictor, start = agent.model()
+    caution = agent.caution(predictor)
+    after = predictor.predict(start.cells, start.anchors, start.inventory, "left")
+    assert after is not None and after.certainty == 1.0
+    assert agent.belief.rows(after.cells)[2][3:5] == "xu"
+    assert caution.allows(start, after, "left")

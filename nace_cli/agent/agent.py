@@ -221,6 +221,15 @@ class NaceAgent:
         found = search(predictor, start, self.spec.actions, age, config.horizon,
                        config.queue_bound, config.max_states, self.loss_steps(),
                        caution.allows if caution is not None else None)
+        if caution is not None and caution.refused and found.achieve is None and (
+                found.curious is None or found.curious.score >= config.curiosity_ceiling):
+            # no experiment is left that can be undone: one that cannot is better than none
+            # (a box is placed on its target only by a push nothing can take back)
+            bold = search(predictor, start, self.spec.actions, age, config.horizon,
+                          config.queue_bound, config.max_states, self.loss_steps())
+            if bold.achieve is not None or (
+                    bold.curious is not None and bold.curious.score < config.curiosity_ceiling):
+                found = bold
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)

@@ -47,6 +47,8 @@ class Caution:
         may have been unique once, in a first view that showed one free cell)."""
         self.verdicts: dict[tuple, bool] = {}
         self.checks = 0
+        self.refused = 0
+        """Steps refused so far: whether a search without caution could find more."""
 
     def allows(self, before: Prediction, after: Prediction, action: str) -> bool:
         """False when the step from ``before`` to ``after`` moves an object one cell, by a
@@ -73,6 +75,7 @@ class Caution:
             if compiled is None or not any(v == me for _, v in compiled[0].conditions):
                 continue  # the world's own doing (a cat walking), not the agent's
             if not self._undoable(after, origin, target):
+                self.refused += 1
                 return False
         return True
 

@@ -44,7 +44,8 @@ class AgentConfig:
     are worth more than the loss, at the reward per step gained so far."""
     cautious_experiments: bool = True
     """Leave out of curious and exploring plans any certain step that moves an object where
-    the agent's rules cannot move it back (a ball pushed against a wall)."""
+    the agent's rules cannot move it back (a ball pushed against a wall), as long as some
+    other experiment is left."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
