@@ -25,7 +25,6 @@ from typing import Iterable
 
 from nace_cli.agent.predictor import Prediction, Predictor
 
-
 UNDO_POSITIONS = 24
 """Most cells of the object's way back one check looks at."""
 
@@ -46,7 +45,6 @@ class Caution:
         """What counts as an object: a focus value, but not the agent nor the floor (which
         may have been unique once, in a first view that showed one free cell)."""
         self.verdicts: dict[tuple, bool] = {}
-        self.checks = 0
         self.refused = 0
         """Steps refused so far: whether a search without caution could find more."""
 
@@ -94,7 +92,6 @@ class Caution:
         verdict = self.verdicts.get(key)
         if verdict is not None:
             return verdict
-        self.checks += 1
         code = cells[target]
         others = [a for a in anchors if a != target]
         cells[target] = self.floor

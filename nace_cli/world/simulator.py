@@ -146,10 +146,10 @@ class GridWorld:
         self.score = 0
         self.steps = 0
         self.done = False
-        # Only a self-moving object makes one (a cat turning, a pong ball re-entering), so a
-        # level with none at the start never needs the per-step scan for them.
         self._blind = False
         """A copy for a search draws no view window: nobody looks at it."""
+        # Only a self-moving object makes one (a cat turning, a pong ball re-entering), so a
+        # level with none at the start never needs the per-step scan for them.
         self._moves_itself = any(TYPES_BY_NAME[name].motion is not None
                                  for name in level.object_names())
 
