@@ -18,6 +18,7 @@ and the agent's median steps per second.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import statistics
 import sys
@@ -38,6 +39,8 @@ from nace_cli.study.reference import run_reference  # noqa: E402
 from nace_cli.world.generate import KINDS, generate  # noqa: E402
 from nace_cli.world.level import parse_level  # noqa: E402
 from nace_cli.world.simulator import GridWorld  # noqa: E402
+from nace_cli.study import reference  # noqa: E402
+from nace_cli.world import generate as generate_module, objects, search, simulator  # noqa: E402
 
 SIZES = ((12, 7), (24, 12))
 LOW_SHARE = 0.2
@@ -64,12 +67,23 @@ def _cell_key(kind: str, size: tuple[int, int], map_seed: int, seed: int) -> str
     return f"{kind} {size[0]}x{size[1]} map {map_seed} seed {seed}"
 
 
+def _reference_version() -> str:
+    """A digest of the code the reference's runs depend on: the generators, the objects, the
+    simulator, the search and the reference itself."""
+    digest = hashlib.sha256()
+    for module in (generate_module, objects, simulator, search, reference):
+        digest.update(Path(module.__file__).read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def _kept_reference(path: Optional[Path], steps: int) -> dict:
-    """The reference's runs kept in ``path`` for this many steps (none if it holds others)."""
+    """The reference's runs kept in ``path`` for this many steps by the same code (none if it
+    holds others)."""
     if path is None or not path.exists():
         return {}
     kept = json.loads(path.read_text(encoding="utf-8"))
-    return kept["runs"] if kept.get("steps") == steps else {}
+    same = kept.get("steps") == steps and kept.get("version") == _reference_version()
+    return kept["runs"] if same else {}
 
 
 def main(argv: list[str]) -> None:
@@ -86,7 +100,8 @@ def main(argv: list[str]) -> None:
                         help="agent settings other than the defaults")
     parser.add_argument("--reference", type=Path, metavar="FILE.json",
                         help="keep the reference's runs here: read them if the file holds "
-                             "them, else run them and write it (they do not depend on --set)")
+                             "them (for these steps, made by the same code), else run them "
+                             "and write it (they do not depend on --set)")
     args = parser.parse_args(argv)
     sizes = [tuple(int(n) for n in text.split("x")) for text in args.sizes]
     settings = dict(setting(text) for text in args.set)
@@ -108,7 +123,8 @@ def main(argv: list[str]) -> None:
         if row["who"] == "reference":
             kept[_cell_key(row["kind"], tuple(row["size"]), row["map"], row["seed"])] = row
     if args.reference is not None:
-        text = json.dumps({"steps": args.steps, "runs": kept}, sort_keys=True)
+        text = json.dumps({"steps": args.steps, "version": _reference_version(),
+                           "runs": kept}, sort_keys=True)
         write_atomic(args.reference, lambda stream: stream.write(text))
     results += [dict(kept[_cell_key(*cell)], size=cell[1]) for cell in cells]
     runs = {(r["who"], r["kind"], tuple(r["size"]), r["map"], r["seed"]): r
