@@ -96,6 +96,7 @@ def run_reference(world: GridWorld, steps: int, seed: int,
                 result.episodes += 1
                 world.reset()
                 plan, expected = [], []
+                wander = failures = 0  # a new episode may hold gains again
             elapsed = time.perf_counter() - tick
             result.seconds += elapsed
             result.slowest_step = max(result.slowest_step, elapsed)
