@@ -126,9 +126,9 @@ def main(argv: list[str]) -> None:
         text = json.dumps({"steps": args.steps, "version": _reference_version(),
                            "runs": kept}, sort_keys=True)
         write_atomic(args.reference, lambda stream: stream.write(text))
-    results += [dict(kept[_cell_key(*cell)], size=cell[1]) for cell in cells]
     runs = {(r["who"], r["kind"], tuple(r["size"]), r["map"], r["seed"]): r
-            for r in results}
+            for r in results if r["who"] == "nace"}
+    runs.update({("reference", *cell): kept[_cell_key(*cell)] for cell in cells})
     print(f"{args.steps} steps, maps 1-{args.maps}, agent seeds "
           f"{' '.join(map(str, args.seeds))}" + (f", {' '.join(args.set)}" if args.set else ""))
     print(f"{'kind':16} {'size':>6} {'nace':>7} {'ref':>7} {'ratio':>6} {'worst':>6} "

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import functools
 import inspect
+from contextlib import contextmanager
 import json
 import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Iterator, Optional
 
 import typer
 from rich.console import Console
@@ -301,13 +302,19 @@ def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional
         stepper.result.interrupted = True
 
 
-def _with_progress(console: Console, stepper: AgentRun, steps: int) -> None:
+@contextmanager
+def _score_progress(console: Console, name: str, steps: int) -> Iterator[Callable]:
+    """A transient progress bar of steps and score; gives ``update(step, score)``."""
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
                   console=console, transient=True) as progress:
-        task = progress.add_task(stepper.env.spec.name, total=steps, score=0)
-        stepper.run(steps, lambda report: progress.update(task, completed=report.step,
-                                                          score=report.score))
+        task = progress.add_task(name, total=steps, score=0)
+        yield lambda step, score: progress.update(task, completed=step, score=score)
+
+
+def _with_progress(console: Console, stepper: AgentRun, steps: int) -> None:
+    with _score_progress(console, stepper.env.spec.name, steps) as update:
+        stepper.run(steps, lambda report: update(report.step, report.score))
 
 
 @app.command("rules")
@@ -510,12 +517,8 @@ def oracle_command(
     if json_output or not console.is_terminal:
         result = run_reference(world, steps, seed, config)
     else:
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                      TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
-                      console=console, transient=True) as progress:
-            task = progress.add_task(world.spec.name, total=steps, score=0)
-            result = run_reference(world, steps, seed, config, lambda step, score:
-                                   progress.update(task, completed=step, score=score))
+        with _score_progress(console, world.spec.name, steps) as update:
+            result = run_reference(world, steps, seed, config, update)
     figures = summary(result, 0)
     if json_output:
         typer.echo(json.dumps(figures))

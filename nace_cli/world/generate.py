@@ -87,8 +87,8 @@ class Canvas:
                     queue.append(nxt)
         return len(seen) == len(cells)
 
-    def place(self, name: str, count: int, where: Optional[Callable[[Pos], bool]] = None,
-              keep_connected: bool = True) -> list[Pos]:
+    def place(self, name: str, count: int,
+              where: Optional[Callable[[Pos], bool]] = None) -> list[Pos]:
         """Put ``count`` objects on random free cells (``where`` holds), each where it leaves
         the map connected; raises :class:`Unplaceable` when there is no such cell."""
         placed = []
@@ -97,7 +97,7 @@ class Canvas:
             self.rng.shuffle(options)
             for pos in options:
                 self[pos] = name
-                if not keep_connected or self.connected():
+                if self.connected():
                     placed.append(pos)
                     break
                 self[pos] = "free"
@@ -167,6 +167,8 @@ class Kind:
     """Least width and height."""
     wall_share: float = 1 / 12
     """Default scattered walls per cell inside the border."""
+    own_walls: bool = False
+    """The layout scatters the walls itself (outside the rooms, off the ball's way)."""
 
 
 def _lay_food(canvas: Canvas, counts: dict[str, int]) -> None:
@@ -236,7 +238,6 @@ def _lay_keys_and_doors(canvas: Canvas, counts: dict[str, int]) -> None:
     canvas.scatter("wall", counts["walls"], where=outside)
     canvas.place("key", counts["keys"], outside)
     canvas.place("agent", 1, outside)
-    counts["walls"] = 0  # scattered already, outside the rooms
 
 
 def _split(total: int, parts: int) -> list[int]:
@@ -257,7 +258,6 @@ def _lay_pong(canvas: Canvas, counts: dict[str, int]) -> None:
     canvas.kept.discard((agent_row, 2))
     canvas[(agent_row, 2)] = "agent"
     canvas.scatter("wall", counts["walls"], longest=1)
-    counts["walls"] = 0
 
 
 def _lay_eggs(canvas: Canvas, counts: dict[str, int]) -> None:
@@ -309,12 +309,12 @@ KINDS: dict[str, Kind] = {kind.name: kind for kind in (
     Kind("keys-and-doors", "keys outside, batteries in rooms closed by doors",
          _lay_keys_and_doors,
          {"keys": lambda area: 2, "doors": lambda area: 2, "batteries": lambda area: 3},
-         smallest=(9, 5)),
+         smallest=(9, 5), own_walls=True),
     Kind("food-with-cat", "food, and cats walking up and down", _lay_food_with_cat,
          {"cats": lambda area: max(1, area // 100), "foods": lambda area: 1}),
     Kind("pong", "a ball rolling in from the open right side, to catch moving up and down",
          _lay_pong, header=("view: 4 3", "actions: up down stay", "symmetric: no"),
-         smallest=(8, 5), wall_share=1 / 30),
+         smallest=(8, 5), wall_share=1 / 30, own_walls=True),
     Kind("egg-delivery", "eggs in nests, to bring to the chickens", _lay_eggs,
          {"eggs": lambda area: 2 + area // 40, "chickens": lambda area: 1}),
     Kind("soccer", "balls to push into a goal", _lay_soccer,
@@ -364,13 +364,12 @@ def generate(kind: str, width: int = 12, height: int = 7, seed: int = 1,
     command = _command(kind, width, height, seed, given)
     for _ in range(ATTEMPTS):
         canvas = Canvas(width, height, rng)
-        wanted = dict(chosen)
         try:
-            spec.lay_out(canvas, wanted)
+            spec.lay_out(canvas, chosen)
         except Unplaceable:
             continue
-        if wanted["walls"]:
-            canvas.scatter("wall", wanted["walls"])
+        if chosen["walls"] and not spec.own_walls:
+            canvas.scatter("wall", chosen["walls"])
         text = _level_text(spec, canvas, command, _name(kind, width, height, seed, given))
         if _solvable(text):
             return text
