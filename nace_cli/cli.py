@@ -10,29 +10,27 @@ import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator, Optional
+from typing import TYPE_CHECKING, Callable, Iterator, Optional
 
 import typer
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
-from nace_cli.ui import terminal
-from nace_cli.agent import knowledge_file
 from nace_cli.agent.config import AgentConfig
 from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import LevelError, MissingExtraError, NaceError
-from nace_cli.ui.eval_view import eval_table, progress_bar
-from nace_cli.study.evaluation import EvalSettings, check_csv_output, check_target, learning_curve, \
-    read_csv, run_evaluation, write_csv
-from nace_cli.ui.live import Watch, plain_snapshot
 from nace_cli.study.plotting import IMAGE_SUFFIXES, check_image_output, save_image, text_chart
-from nace_cli.ui.run_view import plain_frame, summary_table
-from nace_cli.runner import AgentRun, summary
 from nace_cli.study.reference import ReferenceConfig
 from nace_cli.targets import TARGET_HELP, new_agent, open_target
 from nace_cli.world.generate import KINDS as GENERATED_KINDS
 from nace_cli.world.level import resolve_level, shipped_level_names
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from nace_cli.agent.knowledge_file import SavedKnowledge
+    from nace_cli.runner import AgentRun
+
+# What only some commands need (the agent and numpy, the live view, the evaluation) is
+# imported by those commands, so that `nace levels` or `--help` answers at once.
 
 app = typer.Typer(
     help="NACE, the Non-Axiomatic Causal Explorer: an agent that learns ASCII grid worlds "
@@ -58,6 +56,9 @@ def reports_errors(command: Callable) -> Callable:
 @reports_errors
 def levels_command() -> None:
     """List the shipped levels: name, size, objects and description."""
+    from rich.console import Console
+    from rich.table import Table
+
     table = Table(title="Shipped levels", title_justify="left")
     for column in ("name", "size", "objects", "description"):
         table.add_column(column, overflow="fold")
@@ -170,13 +171,15 @@ class Setup:
     level_name: str
     config: AgentConfig
     stepper: AgentRun
-    saved: Optional[knowledge_file.SavedKnowledge]
+    saved: Optional[SavedKnowledge]
     target: Optional[Path]
 
     def save(self) -> Optional[str]:
         """Save what the agent knows now to the target; gives the path, or None if off."""
         if self.target is None:
             return None
+        from nace_cli.agent import knowledge_file
+
         agent = self.stepper.agent
         earlier = self.saved.steps if self.saved else 0
         knowledge_file.save(knowledge_file.snapshot(
@@ -188,6 +191,9 @@ class Setup:
 def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], no_save: bool,
             slippery: Optional[float], config: AgentConfig) -> Setup:
     """The level, the saved knowledge, where the knowledge goes, and a started run."""
+    from nace_cli.agent import knowledge_file
+    from nace_cli.runner import AgentRun
+
     opened = open_target(level, slippery)
     saved = knowledge_file.load(load, opened.name) if load else None
     target = None if no_save else (save or load or knowledge_file.default_path(opened.name))
@@ -225,6 +231,12 @@ def run_command(
     Elsewhere it prints plain text frames. What it learned is saved at the end (and on
     Ctrl-C) as a knowledge file.
     """
+    from rich.console import Console
+
+    from nace_cli.runner import summary
+    from nace_cli.ui.live import plain_snapshot
+    from nace_cli.ui.run_view import plain_frame, summary_table
+
     setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
     console = Console(stderr=json_output)
     stepper = setup.stepper
@@ -273,6 +285,12 @@ def step_command(
 
     The knowledge is saved on quit (unless --no-save).
     """
+    from rich.console import Console
+
+    from nace_cli.runner import summary
+    from nace_cli.ui import terminal
+    from nace_cli.ui.run_view import summary_table
+
     setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
     console = Console()
     terminal.require_terminal(sys.stdin, console.file, command="nace step")
@@ -288,6 +306,9 @@ def step_command(
 def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional[int],
            delay: float, paused: bool) -> None:
     """The live view; with a keyboard on stdin, also its keys. Ctrl-C ends it as a quit."""
+    from nace_cli.ui import terminal
+    from nace_cli.ui.live import Watch
+
     def watch(keys: Optional[int]) -> None:
         Watch(stepper, console, delay=delay, keys=keys, steps=steps, paused=paused,
               save=setup.save, keep_last_frame=not paused).loop()
@@ -305,6 +326,9 @@ def _watch(console: Console, stepper: AgentRun, setup: Setup, *, steps: Optional
 @contextmanager
 def _score_progress(console: Console, name: str, steps: int) -> Iterator[Callable]:
     """A transient progress bar of steps and score; gives ``update(step, score)``."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, \
+        TimeElapsedColumn
+
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("score {task.fields[score]}"), TimeElapsedColumn(),
                   console=console, transient=True) as progress:
@@ -330,6 +354,8 @@ def rules_command(
 ) -> None:
     """Print learned rules in the paper's notation, grouped by action, best first, each with
     its truth value (frequency, confidence) and evidence counts."""
+    from nace_cli.agent import knowledge_file
+
     source = path or knowledge_file.latest()
     saved = knowledge_file.load(source)
     chosen = [(rule, evidence) for rule, evidence in saved.knowledge.rules.items()
@@ -382,6 +408,12 @@ def eval_command(
     own reward, or a level's reward sum), the reward gained in that half where they never
     end. Also the timesteps to the first success, the episodes finished and the wall time.
     """
+    from rich.console import Console
+
+    from nace_cli.study.evaluation import EvalSettings, check_csv_output, check_target, \
+        run_evaluation, write_csv
+    from nace_cli.ui.eval_view import eval_table, progress_bar
+
     settings = EvalSettings(target, timesteps, runs, seed, agent_config, slippery)
     check_target(settings)
     if out is not None:
@@ -422,6 +454,8 @@ def plot_command(
     """Learning curves, one line per file: per BUCKET timesteps the mean episode reward over
     runs (for a level without episode ends, the reward gained in the bucket), with its spread
     (one sample standard deviation)."""
+    from nace_cli.study.evaluation import learning_curve, read_csv
+
     if out is not None:
         check_image_output(out)
     curves = {}
@@ -508,7 +542,11 @@ def oracle_command(
 
     It is the ceiling to read an agent's score against on the same level and seed.
     """
+    from rich.console import Console
+
+    from nace_cli.runner import summary
     from nace_cli.study.reference import run_reference
+    from nace_cli.ui.run_view import summary_table
     from nace_cli.world.simulator import GridWorld
 
     world = GridWorld(resolve_level(level), slippery=slippery)

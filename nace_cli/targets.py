@@ -4,15 +4,16 @@ environment the agent can use, in one place for every command."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
-from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
-from nace_cli.agent.knowledge_file import SavedKnowledge
-from nace_cli.world.env import Environment
 from nace_cli.errors import TargetError
+from nace_cli.world.env import Environment
 from nace_cli.world.level import resolve_level
-from nace_cli.world.simulator import GridWorld
+
+if TYPE_CHECKING:  # the agent and the simulator need numpy; imported when a run begins
+    from nace_cli.agent.agent import NaceAgent
+    from nace_cli.agent.knowledge_file import SavedKnowledge
 
 MINIGRID_PREFIX = "minigrid:"
 TARGET_HELP = ("A level file, the name of a shipped level (see `nace levels`), or "
@@ -46,6 +47,8 @@ def open_target(text: str, slippery: Optional[float] = None) -> Target:
                               "minigrid:MiniGrid-Empty-8x8-v0")
         env = MiniGridWorld(env_id, slippery=slippery)
         return Target(env, env.spec.name)
+    from nace_cli.world.simulator import GridWorld
+
     level = resolve_level(text)
     episodic = level.episode_length is not None or level.ends_when_gone is not None
     return Target(GridWorld(level, slippery=slippery), level.name, episodic)
@@ -55,6 +58,8 @@ def new_agent(target: Target, config: AgentConfig, seed: int,
               saved: Optional[SavedKnowledge] = None) -> NaceAgent:
     """The agent of one run on ``target``, from no knowledge or from ``saved``; ``seed`` fixes
     its choices (the environment's seed is given at its first reset)."""
+    from nace_cli.agent.agent import NaceAgent
+
     return NaceAgent(target.env.spec, config, seed=seed,
                      knowledge=saved.knowledge if saved else None,
                      focus=saved.focus if saved else None)

@@ -400,11 +400,11 @@ def test_a_bad_eval_out_is_refused_before_any_run(nace, tmp_path, monkeypatch):
 
 
 def test_the_summary_is_printed_even_when_writing_the_csv_fails(nace, tmp_path, monkeypatch):
-    from nace_cli import cli
+    from nace_cli.study import evaluation
 
     def full_disk(outcomes, path):
         raise NaceError("cannot write: No space left on device", path)
-    monkeypatch.setattr(cli, "write_csv", full_disk)
+    monkeypatch.setattr(evaluation, "write_csv", full_disk)
     result = nace("eval", "food", "--timesteps", "20", "--runs", "1", "--out", "r.csv",
                   "--json")
     assert_one_line_error(result, "r.csv", "No space left")
@@ -448,11 +448,11 @@ def test_workers_leave_ctrl_c_to_the_parent():
 
 
 def test_eval_interrupted_exits_130_and_writes_nothing(nace, tmp_path, monkeypatch):
-    from nace_cli import cli
+    from nace_cli.study import evaluation
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
-    monkeypatch.setattr(cli, "run_evaluation", interrupted)
+    monkeypatch.setattr(evaluation, "run_evaluation", interrupted)
     result = nace("eval", "food", "--out", "r.csv")
     assert result.exit_code == 130
     assert result.stderr == "nace: interrupted; nothing written\n"

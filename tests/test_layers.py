@@ -22,6 +22,20 @@ def test_world_agent_and_evaluation_import_no_ui_and_no_minigrid():
     assert out == "[]"
 
 
+def test_the_command_line_starts_without_the_agent():
+    """`nace levels` and `--help` answer without loading numpy, the agent, the live view or the
+    evaluation: each command imports what it needs when it runs."""
+    heavy = ("numpy", "nace_cli.agent.agent", "nace_cli.agent.hypothesizer", "nace_cli.runner",
+             "nace_cli.study.evaluation", "nace_cli.ui.live", "rich.live", "rich.progress")
+    code = ("import sys\nfrom nace_cli.cli import main\n"
+            "try:\n    main(['levels'])\nexcept SystemExit:\n    pass\n"
+            f"print('loaded:', sorted(m for m in {heavy!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert "food-with-cat" in out
+    assert out.strip().splitlines()[-1] == "loaded: []"
+
+
 def imported_modules(source: str) -> set[str]:
     """Every module an ``import`` or ``from ... import`` names, anywhere in the code (inside
     functions too), and what ``importlib.import_module`` / ``__import__`` get as a literal."""

@@ -65,12 +65,11 @@ class Caution:
                         break
         if not candidates:
             return True
-        explained = self.predictor.predict(old, before.anchors, before.inventory, action,
-                                           explain=True)
         me = self.predictor.self_code
+        chosen = after.best or {}  # which rule moved each cell
         for origin, target in candidates:
-            compiled = explained.applied.get(target) if explained is not None else None
-            if compiled is None or not any(v == me for _, v in compiled[0].conditions):
+            compiled = chosen.get(target)
+            if compiled is None or not any(v == me for _, v in compiled[1].conditions):
                 continue  # the world's own doing (a cat walking), not the agent's
             if not self._undoable(after, origin, target):
                 self.refused += 1

@@ -13,6 +13,7 @@ of its own).
 
 from __future__ import annotations
 
+import gc
 from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -47,6 +48,18 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
     :func:`shortcut`. ``allows(state, predicted, action)``, where given, is asked of every
     certain step that brings no gain; the search goes on from no state it refuses."""
+    collecting = gc.isenabled()
+    gc.disable()  # the search makes no cycles, only a great many short-lived tuples
+    try:
+        return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
+                       loss_steps, allows)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
+            allows) -> SearchResult:
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])

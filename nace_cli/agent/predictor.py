@@ -100,17 +100,25 @@ def _split(flat: int, width: int) -> tuple[int, int]:
 class Prediction:
     """A predicted state, as the planner carries it."""
 
-    __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "applied")
+    __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best")
 
-    def __init__(self, cells, anchors, inventory, certainty, reward, objective, applied=None):
+    def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None):
         self.cells: bytes = cells
         self.anchors: tuple[int, ...] = anchors
         self.inventory: tuple[int, ...] = inventory
         self.certainty: float = certainty
         self.reward: float = reward
         self.objective: bool = objective
-        self.applied: Optional[dict[int, tuple[CompiledRule, float]]] = applied
-        """With ``explain``: the rule used at each predicted cell, and how well it matched."""
+        self.best: Optional[dict[int, tuple]] = best
+        """The predictor's choice at each predicted cell: ``(rank, rule, counts)``."""
+
+    @property
+    def applied(self) -> Optional[dict[int, tuple[CompiledRule, float]]]:
+        """The rule used at each predicted cell, and how well it matched; None for the
+        present state, which no rule predicted."""
+        if self.best is None:
+            return None
+        return {cell: (compiled, rank[0]) for cell, (rank, compiled, _) in self.best.items()}
 
     @property
     def desired(self) -> bool:
@@ -190,7 +198,10 @@ class Predictor:
 
     def predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
                 action: str, explain: bool = False) -> Optional[Prediction]:
-        """The state after ``action``; None when the rules foresee no change at all."""
+        """The state after ``action``; None when the rules foresee no change at all.
+
+        Every prediction says which rule it used at each cell (``applied``); ``explain`` is
+        kept for callers that ask for it by name."""
         by_code = self.groups.get((action, inventory))
         if not by_code:
             return None
@@ -204,20 +215,22 @@ class Predictor:
             if group is None:
                 continue
             a, b, c, d, w = group.spans
+            others = group.others_sorted
             key = (group, cells[q + a:q + b], cells[q + c:q + d:w],  # the footprint
-                   tuple([cells[q + o] for o in group.others_sorted]) if group.others_sorted
-                   else None, q if positional else 0)
+                   tuple([cells[q + o] for o in others]) if others else None,
+                   q if positional else 0)
             found = cache.get(key)
             if found is None:
                 found = cache[key] = _score_around(cells, q, group, encounter_code)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim = found
+            counts = group.counts
             for relative, rank, compiled, encounter in entries:
                 cell = q + relative
                 held = best.get(cell)
                 if held is None or rank > held[0]:
-                    best[cell] = (rank, compiled, group.counts or encounter)
+                    best[cell] = (rank, compiled, counts or encounter)
             if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
                 claim = anchor_claim
         if not best:
@@ -239,12 +252,11 @@ class Predictor:
             (claim[1].reward, claim[1].inventory_after)
         focus = self.focus_codes
         moved = [a for a in anchors if new[a] in focus]
-        moved.extend(c for c in changed if new[c] in focus and c not in anchors)
+        if changed:
+            moved.extend([c for c in changed if new[c] in focus and c not in anchors])
         objective = bool(changed) and self._objective_met(new, changed)
-        applied = ({cell: (compiled, rank[0]) for cell, (rank, compiled, _) in best.items()}
-                   if explain else None)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
-                          objective, applied)
+                          objective, best)
 
     def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
         if self.objective is None:

@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.study.evaluation import CurvePoint
+
+if TYPE_CHECKING:  # the evaluation imports the agent; only its curves' type is needed here
+    from nace_cli.study.evaluation import CurvePoint
 
 MARKERS = "*o+x#%&"
 """One marker per curve in the text chart, in the order the files were given."""

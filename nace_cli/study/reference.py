@@ -26,13 +26,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Callable, Optional
 
-import numpy as np
+if TYPE_CHECKING:  # the command's options need ReferenceConfig long before a run needs these
+    import numpy as np
 
-from nace_cli.runner import RunResult
-from nace_cli.world.search import shortest_gain
-from nace_cli.world.simulator import GridWorld
+    from nace_cli.runner import RunResult
+    from nace_cli.world.simulator import GridWorld
 
 SEARCH = "SEARCH"
 """The behaviour of a step on a plan to a gain."""
@@ -58,6 +58,11 @@ def run_reference(world: GridWorld, steps: int, seed: int,
                   on_step: Optional[Callable[[int, int], None]] = None) -> RunResult:
     """Play ``steps`` steps of ``world`` from ``reset(seed)``; ``on_step(step, score)``
     after each. Episodes restart as they end, as in an agent's run."""
+    import numpy as np
+
+    from nace_cli.runner import RunResult
+    from nace_cli.world.search import shortest_gain
+
     rng = np.random.default_rng([seed, 2])
     result = RunResult(level=world.spec.name, seed=seed)
     result.behaviours.clear()
@@ -112,6 +117,8 @@ def run_reference(world: GridWorld, steps: int, seed: int,
 def _harmless_action(world: GridWorld, rng: np.random.Generator) -> str:
     """An action drawn at random among those that lose nothing now (all, if every one does)."""
     actions = world.spec.actions
+    import numpy as np
+
     harmless = [action for action in actions
                 if world.copy(np.random.default_rng(0)).step(action).reward >= 0]
     choices = harmless or list(actions)

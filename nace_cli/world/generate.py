@@ -23,7 +23,6 @@ from typing import Callable, Optional
 from nace_cli.errors import LevelError
 from nace_cli.world.level import MAX_COLS, MAX_ROWS, parse_level
 from nace_cli.world.objects import TYPES_BY_NAME
-from nace_cli.world.simulator import GridWorld
 
 Pos = tuple[int, int]
 STEPS = ((0, 1), (1, 0), (0, -1), (-1, 0))
@@ -399,7 +398,8 @@ def _level_text(kind: Kind, canvas: Canvas, command: str, name: str) -> str:
 
 
 def _solvable(text: str) -> bool:
-    from nace_cli.world.search import shortest_gain  # the search imports the simulator
+    from nace_cli.world.search import shortest_gain  # both need numpy, which the
+    from nace_cli.world.simulator import GridWorld  # command's help does not
 
     world = GridWorld(parse_level(text))
     world.reset(0)
