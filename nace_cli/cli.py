@@ -123,6 +123,10 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
     "behind_blockers": (bool, typer.Option(
         True, "--behind-blockers/--no-behind-blockers",
         help="When an object stops the agent, learn what stands behind it too.")),
+    "keep_unchanged_plans": (bool, typer.Option(
+        True, "--keep-unchanged-plans/--no-keep-unchanged-plans",
+        help="Follow the last plan without a new search while its rules and the world are "
+             "as it foresaw.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
     "action_independence": (Optional[bool], typer.Option(

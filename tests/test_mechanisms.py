@@ -419,3 +419,27 @@ def test_the_agent_keeps_to_its_plan_while_it_gets_there_no_later_than_a_new_one
         assert decision.behaviour == "ACHIEVE"
         assert decision.plan == (rest if first == rest[0] else fresh.plan), rest
         assert decision.action == first
+
+
+def _decisions(level: str, seed: int, steps: int, config: AgentConfig) -> list:
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+
+    target = open_target(level)
+    stepper = AgentRun(target.env, new_agent(target, config, seed), seed)
+    return [stepper.step().decision for _ in range(steps)]
+
+
+def test_a_plan_whose_premises_hold_is_followed_without_searching_and_changes_nothing():
+    """On the cup level the world keeps still: most steps go as foreseen, and then the rest of
+    the last plan is taken with no search; it is the plan the search would have found."""
+    kept = _decisions("cup-on-table", 1, 150, AgentConfig())
+    searched = _decisions("cup-on-table", 1, 150, AgentConfig(keep_unchanged_plans=False))
+    assert [d.action for d in kept] == [d.action for d in searched]
+    unsearched = [d for d in kept if d.states == 0 and len(d.plan) >= 1]
+    assert len(unsearched) >= 50
+    assert all(d.states > 0 for d in searched[1:] if d.behaviour != "BABBLE")
+    # a kept plan is the rest of the one before it
+    for before, after in zip(kept, kept[1:]):
+        if after.states == 0 and after.behaviour != "BABBLE":
+            assert after.plan == before.plan[1:]

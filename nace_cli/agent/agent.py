@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -63,6 +63,8 @@ class NaceAgent:
         self._observed = 0
         """Observations taken in so far; a model built after the last one still holds."""
         self._model: Optional[tuple[int, Predictor, Prediction]] = None
+        self._planned_with: Optional[tuple] = None
+        """The signature of the predictor the last search was made with."""
         self._steps = 0
         self._gained = 0
         """Steps taken and net reward gained in them, over every episode of this agent."""
@@ -204,6 +206,31 @@ class NaceAgent:
 
     def decide(self) -> Decision:
         predictor, start = self.model()
+        age = self._age_function()
+        kept = self._unchanged_plan(predictor, start, age)
+        if kept is not None:
+            behaviour, plan = kept
+            states = 0
+        else:
+            behaviour, plan, states = self._search(predictor, start, age)
+            self._planned_with = predictor.signature
+        if plan is None:
+            action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
+            actions: tuple[str, ...] = (action,)
+        else:
+            actions = plan.actions
+            action = actions[0]
+        expected = predictor.predict(start.cells, start.anchors, start.inventory, action,
+                                     explain=True)
+        self._remember_expectation(expected)
+        certainty = expected.certainty if expected is not None else 1.0
+        decision = Decision(action, behaviour, actions if plan else (action,), expected,
+                            plan.final if plan else expected, certainty, states)
+        self.last_decision = decision
+        return decision
+
+    def _age_function(self) -> Callable[[Prediction], int]:
+        """How long ago the agent's cell in a predicted state was seen: what exploring seeks."""
         agent_code = self.codebook.codes.get(self.focus.value or "", -1)
         last_seen = np.full(self.belief.grid.shape, -1, dtype=np.int64)
         last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
@@ -215,7 +242,50 @@ class NaceAgent:
             cells = state.cells
             return max((now if seen_flat[a] < stale_before else now - seen_flat[a]
                         for a in state.anchors if cells[a] == agent_code), default=0)
+        return age
 
+    def _unchanged_plan(self, predictor: Predictor, start: Prediction,
+                        age: Callable[[Prediction], int]) -> Optional[tuple[str, Plan]]:
+        """The rest of the last plan, if nothing it rested on has changed: the same rules
+        (``Predictor.signature``) and the world exactly as foreseen, no cell seen otherwise
+        and none newly seen. Then a search would find it again, but for ties between equally
+        good plans and the edges of its bounds. An exploring plan is kept only while the
+        place it goes to has not been seen since; none is kept once a step gained or lost.
+
+        A plan to a gain is kept through changes in how sure the agent is of its rules, so
+        long as the plan still gets there for certain: only a shorter way could replace it.
+        Other plans are kept only while the rules rank as they did, since a change in which
+        rule wins a tie can bring a gain within reach that a search would prefer."""
+        last = self.last_decision
+        if not self.config.keep_unchanged_plans or last is None or len(last.plan) < 2 or \
+                last.behaviour not in ("ACHIEVE", "CURIOUS", "EXPLORE") or \
+                self._planned_with is None:
+            return None
+        rule_set, ranks = self._planned_with
+        if predictor.rule_set != rule_set or (
+                last.behaviour != "ACHIEVE" and predictor.signature[1] != ranks) or \
+                last.expected is None or \
+                last.expected.inventory != self.belief.inventory or \
+                self.last_step is None or self.last_step.values_after != \
+                self.last_step.values_before or self._expected_grid is None or \
+                not np.array_equal(self._expected_grid, self.belief.grid):
+            return None
+        rest = last.plan[1:]
+        final = _follow(predictor, start, rest)
+        if final is None:
+            return None
+        if last.behaviour == "ACHIEVE":
+            return ("ACHIEVE", Plan(rest, final, final.reward)) if final.desired else None
+        if last.behaviour == "CURIOUS":
+            return ("CURIOUS", Plan(rest, final, final.certainty)) \
+                if final.certainty < self.config.curiosity_ceiling else None
+        gained = age(final)
+        return ("EXPLORE", Plan(rest, final, gained)) \
+            if final.certainty >= 1.0 and gained > 0 else None
+
+    def _search(self, predictor: Predictor, start: Prediction,
+                age: Callable[[Prediction], int]) -> tuple[str, Optional[Plan], int]:
+        """Search for a plan, and choose among what it found."""
         config = self.config
         caution = self.caution(predictor)
         found = search(predictor, start, self.spec.actions, age, config.horizon,
@@ -235,20 +305,7 @@ class NaceAgent:
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
         elif behaviour == "ACHIEVE":
             plan = self._keep_achieving(plan, predictor, start)
-        if plan is None:
-            action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
-            actions: tuple[str, ...] = (action,)
-        else:
-            actions = plan.actions
-            action = actions[0]
-        expected = predictor.predict(start.cells, start.anchors, start.inventory, action,
-                                     explain=True)
-        self._remember_expectation(expected)
-        certainty = expected.certainty if expected is not None else 1.0
-        decision = Decision(action, behaviour, actions if plan else (action,), expected,
-                            plan.final if plan else expected, certainty, found.states)
-        self.last_decision = decision
-        return decision
+        return behaviour, plan, found.states
 
     def caution(self, predictor: Predictor) -> Optional[Caution]:
         """What tells the planner a step moves an object for good (``caution.py``); None

@@ -50,6 +50,9 @@ class AgentConfig:
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
     balls never move."""
+    keep_unchanged_plans: bool = True
+    """Go on with the last plan without searching again while nothing it rested on has
+    changed: the rules are the same, and the world is exactly as the plan foresaw."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

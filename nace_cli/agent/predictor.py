@@ -173,6 +173,13 @@ class Predictor:
         for by_code in self.groups.values():
             for group in by_code.values():
                 group.freeze()
+        ranks = {value: rank for rank, value in enumerate(sorted({e for _, e in rules}))}
+        self.rule_set = (tuple(rule for rule, _ in rules), len(codes), self.focus_codes,
+                         objective, self_code, world_curiosity, encounter_curiosity)
+        """What the predictions rest on, but for the rules' expectations."""
+        self.signature = (self.rule_set, tuple(ranks[e] for _, e in rules))
+        """All the predictions rest on: two predictors of one signature predict the same
+        (expectations matter only through their order, which breaks ties between rules)."""
         self.positional = any(rule.where is not None for rule, _ in rules)
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
