@@ -13,7 +13,7 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
 from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
-from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.predictor import Prediction, Predictor, signature
 from nace_cli.agent.rules import Rule
 from nace_cli.agent.state import PAD, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
@@ -63,6 +63,8 @@ class NaceAgent:
         self._observed = 0
         """Observations taken in so far; a model built after the last one still holds."""
         self._model: Optional[tuple[int, Predictor, Prediction]] = None
+        self._predictor: Optional[Predictor] = None
+        """The last predictor made: used again while the rules stay as they are."""
         self._planned_with: Optional[tuple] = None
         """The signature of the predictor the last search was made with."""
         self._steps = 0
@@ -149,10 +151,18 @@ class NaceAgent:
             first, second, (dr, dc) = self.spec.objective
             if first in codes and second in codes:
                 objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
-        return Predictor(rules, codes, self.belief.padded_width, focus_codes, objective,
-                         where=self.belief.flat, self_code=codes.get(self.focus.value or ""),
-                         world_curiosity=self.config.world_curiosity,
-                         encounter_curiosity=self.config.encounter_curiosity)
+        self_code = codes.get(self.focus.value or "")
+        config = self.config
+        made_of = signature(rules, codes, frozenset(focus_codes), objective, self_code,
+                            config.world_curiosity, config.encounter_curiosity)
+        if self._predictor is not None and self._predictor.signature == made_of:
+            self._predictor.remember = True  # the rules hold still: its searches repeat
+            return self._predictor  # it predicts what a new one would, and remembers more
+        self._predictor = Predictor(rules, codes, self.belief.padded_width, focus_codes,
+                                    objective, where=self.belief.flat, self_code=self_code,
+                                    world_curiosity=config.world_curiosity,
+                                    encounter_curiosity=config.encounter_curiosity)
+        return self._predictor
 
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""

@@ -55,9 +55,9 @@ class Caution:
         objects = self.objects
         width = self.predictor.width
         candidates = []
-        for cell in after.anchors:
+        for cell in after.changed:
             code = new[cell]
-            if code in objects and old[cell] != code:
+            if code in objects:
                 for step in (1, -1, width, -width):
                     origin = cell + step
                     if old[origin] == code and new[origin] != code:

@@ -24,6 +24,9 @@ from typing import Callable, Iterable, Optional
 from nace_cli.agent.rules import Rule
 
 CACHE_LIMIT = 200_000
+MEMO_LIMIT = 60_000
+"""Most predictions a predictor keeps to look up; past it, it starts over."""
+_MISSING = object()
 
 
 @dataclass(frozen=True)
@@ -97,12 +100,24 @@ def _split(flat: int, width: int) -> tuple[int, int]:
     return dr, dc
 
 
+def signature(rules: list[tuple[Rule, float]], codes: dict[str, int], focus_codes: frozenset,
+              objective, self_code, world_curiosity: bool, encounter_curiosity: bool) -> tuple:
+    """What a predictor's predictions depend on: ``(rule set, order of expectations)``, where
+    the rule set also holds the glyphs known, the focus values and the objective.
+    Expectations matter only through their order, which breaks ties between rules."""
+    ranks = {value: rank for rank, value in enumerate(sorted({e for _, e in rules}))}
+    return ((tuple(rule for rule, _ in rules), len(codes), focus_codes, objective, self_code,
+             world_curiosity, encounter_curiosity), tuple(ranks[e] for _, e in rules))
+
+
 class Prediction:
     """A predicted state, as the planner carries it."""
 
-    __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best")
+    __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best",
+                 "changed")
 
-    def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None):
+    def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None,
+                 changed=()):
         self.cells: bytes = cells
         self.anchors: tuple[int, ...] = anchors
         self.inventory: tuple[int, ...] = inventory
@@ -111,6 +126,8 @@ class Prediction:
         self.objective: bool = objective
         self.best: Optional[dict[int, tuple]] = best
         """The predictor's choice at each predicted cell: ``(rank, rule, counts)``."""
+        self.changed: list[int] = changed
+        """The cells whose value the prediction changes."""
 
     @property
     def applied(self) -> Optional[dict[int, tuple[CompiledRule, float]]]:
@@ -173,18 +190,19 @@ class Predictor:
         for by_code in self.groups.values():
             for group in by_code.values():
                 group.freeze()
-        ranks = {value: rank for rank, value in enumerate(sorted({e for _, e in rules}))}
-        self.rule_set = (tuple(rule for rule, _ in rules), len(codes), self.focus_codes,
-                         objective, self_code, world_curiosity, encounter_curiosity)
+        self.signature = signature(rules, codes, self.focus_codes, objective, self_code,
+                                   world_curiosity, encounter_curiosity)
+        """All the predictions rest on: two predictors of one signature predict the same."""
+        self.rule_set = self.signature[0]
         """What the predictions rest on, but for the rules' expectations."""
-        self.signature = (self.rule_set, tuple(ranks[e] for _, e in rules))
-        """All the predictions rest on: two predictors of one signature predict the same
-        (expectations matter only through their order, which breaks ties between rules)."""
         self.positional = any(rule.where is not None for rule, _ in rules)
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
         self.cache: dict = {}
+        self.memo: dict = {}
+        self.remember = False
+        """Whether to keep predictions to look up; worth it only for a predictor used again."""
 
     def _compile(self, rule: Rule, order: int, expectation: float, codes: dict[str, int],
                  where) -> Optional[CompiledRule]:
@@ -208,7 +226,23 @@ class Predictor:
         """The state after ``action``; None when the rules foresee no change at all.
 
         Every prediction says which rule it used at each cell (``applied``); ``explain`` is
-        kept for callers that ask for it by name."""
+        kept for callers that ask for it by name. Once the predictor serves a second step
+        (``remember``), each prediction is made once and then looked up: the searches of
+        step after step under the same rules ask for many of the same."""
+        if not self.remember:
+            return self._predict(cells, anchors, inventory, action)
+        memo_key = (cells, anchors, inventory, action)
+        known = self.memo.get(memo_key, _MISSING)
+        if known is not _MISSING:
+            return known
+        memo = self.memo
+        if len(memo) >= MEMO_LIMIT:
+            memo.clear()
+        predicted = memo[memo_key] = self._predict(cells, anchors, inventory, action)
+        return predicted
+
+    def _predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
+                 action: str) -> Optional[Prediction]:
         by_code = self.groups.get((action, inventory))
         if not by_code:
             return None
@@ -232,12 +266,11 @@ class Predictor:
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim = found
-            counts = group.counts
-            for relative, rank, compiled, encounter in entries:
+            for relative, chosen in entries:
                 cell = q + relative
                 held = best.get(cell)
-                if held is None or rank > held[0]:
-                    best[cell] = (rank, compiled, counts or encounter)
+                if held is None or chosen[0] > held[0]:
+                    best[cell] = chosen
             if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
                 claim = anchor_claim
         if not best:
@@ -263,7 +296,7 @@ class Predictor:
             moved.extend([c for c in changed if new[c] in focus and c not in anchors])
         objective = bool(changed) and self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
-                          objective, best)
+                          objective, best, changed)
 
     def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
         if self.objective is None:
@@ -279,10 +312,11 @@ class Predictor:
 
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None) -> tuple:
-    """The rules anchored at ``q`` that reach the best score there: ``(relative cell, rank,
-    rule, encounter)`` for the best rule of each cell they predict, and the best of them that
-    foresees the values change, if any. ``encounter`` is whether the rule fails to match only
-    where ``encounter_code`` (the agent) stands: it would hold but for the agent."""
+    """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
+    rule, counts))`` for the best rule of each cell they predict, and the best of them that
+    foresees the values change, if any. ``counts`` is whether its score counts toward the
+    certainty: the group's say, or an encounter, where the rule fails to match only where
+    ``encounter_code`` (the agent) stands: it would hold but for the agent."""
     best: dict[int, tuple] = {}
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -321,7 +355,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
             # at the cup, must not foresee a cat walking in out of the floor, nor out of the
             # agent standing where the cat would come from
             continue
-        entries.append((relative, rank, compiled, encounter))
-    claims = [(rank, compiled.rule) for _, rank, compiled, _ in entries
+        entries.append((relative, (rank, compiled, group.counts or encounter)))
+    claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
               if compiled.changes_values]
     return tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None
