@@ -77,6 +77,23 @@ def test_what_the_agent_foresaw_moves_on_in_its_map_where_it_cannot_see():
     assert belief.last_seen[1, 3] == 1  # foreseen, not seen: its age goes on
 
 
+def test_the_agent_is_only_where_it_is_seen_even_where_it_was_foreseen_to_go():
+    """A slip turned the agent away from the step it planned: the cell it was foreseen to
+    step into is out of view now, and must not keep a second agent there."""
+    belief = cat_then_out_of_view()
+    codes = belief.codebook.codes
+    expected = belief.grid.copy()
+    expected[PAD + 1, PAD + 1] = codes[" "]
+    expected[PAD + 1, PAD + 2] = codes["x"]  # foreseen: one step right
+    # it stayed where it was, and sees only its own column and the one to its left
+    seen(belief, """
+        oo
+        ox
+        oo""", (1, 1), "right", expected, foreseen=[(1, 1), (1, 2)])
+    assert belief.rows()[1] == "ox  vo"
+    assert sum(row.count("x") for row in belief.rows()) == 1
+
+
 def test_cells_not_foreseen_keep_what_was_last_seen():
     belief = cat_then_out_of_view()
     expected = belief.grid.copy()

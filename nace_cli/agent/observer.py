@@ -57,7 +57,8 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
     that matched only in part: those count as mispredicted even where the guess came true, since
     the agent did not know. ``foreseen`` are the cells the agent predicted with certainty: where
     it cannot see them now, it takes the prediction for the truth (a cat that walked out of view
-    goes on walking in the agent's map, instead of standing where it was last seen)."""
+    goes on walking in the agent's map, instead of standing where it was last seen), but for
+    the agent itself, which is where the observation says it is."""
     before = belief.grid.copy()
     seen_before = belief.seen_now.copy()
     values_before = belief.values
@@ -73,8 +74,12 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
         belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)][visible] = codes[visible]
         seen[top + r, left:left + len(codes)] = visible
     if expected is not None and state_tracking:
+        # the agent is where the environment says it is, and nowhere else: where it was
+        # foreseen to go, out of view now (a slip turned it away), it did not go
+        me = belief.grid[PAD + observation.agent[0], PAD + observation.agent[1]]
         for r, c in foreseen:
-            if 0 <= r < belief.height and 0 <= c < belief.width and not seen[r, c]:
+            if 0 <= r < belief.height and 0 <= c < belief.width and not seen[r, c] and \
+                    expected[PAD + r, PAD + c] != me:
                 belief.grid[PAD + r, PAD + c] = expected[PAD + r, PAD + c]
     belief.time += 1
     belief.last_seen[seen] = belief.time
