@@ -6,6 +6,8 @@ change of behaviour renews the file (`python benchmarks/golden.py --renew`) in i
 from __future__ import annotations
 
 import importlib.util
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -15,6 +17,15 @@ from nace_cli.study import golden
 FILE = Path(__file__).parent / "golden" / "trajectories.json"
 KEPT = golden.load(FILE)
 HAS_MINIGRID = importlib.util.find_spec("minigrid") is not None
+RUNNABLE = golden.cases(minigrid=HAS_MINIGRID)
+
+
+@pytest.fixture(scope="module")
+def found() -> dict[str, golden.Trajectory]:
+    """Every case run once, on every core there is: the runs take minutes one after another."""
+    with ProcessPoolExecutor(max_workers=min(4, os.cpu_count() or 1)) as pool:
+        return dict(zip((case.name for case in RUNNABLE),
+                        pool.map(golden.trajectory, RUNNABLE)))
 
 
 def test_every_case_is_recorded():
@@ -22,11 +33,11 @@ def test_every_case_is_recorded():
 
 
 @pytest.mark.parametrize("case", golden.cases(), ids=lambda case: case.name)
-def test_trajectory_is_unchanged(case):
+def test_trajectory_is_unchanged(case, found):
     if case.target.startswith("minigrid:") and not HAS_MINIGRID:
         pytest.skip("needs the minigrid extra")
-    found = golden.trajectory(case)
-    assert KEPT[case.name].difference(found) is None, KEPT[case.name].difference(found)
+    difference = KEPT[case.name].difference(found[case.name])
+    assert difference is None, difference
 
 
 def test_a_departure_is_told_by_its_first_step():
