@@ -414,8 +414,8 @@ def eval_command(
     """
     from rich.console import Console
 
-    from nace_cli.study.evaluation import EvalSettings, check_csv_output, check_target, \
-        run_evaluation, write_csv
+    from nace_cli.study.evaluation import EvalSettings, Terminated, check_csv_output, \
+        check_target, run_evaluation, write_csv
     from nace_cli.ui.eval_view import eval_table, progress_bar
 
     settings = EvalSettings(target, timesteps, runs, seed, agent_config, slippery)
@@ -427,6 +427,9 @@ def eval_command(
         with progress_bar(console, settings,
                           disable=json_output or not console.is_terminal) as advance:
             evaluation = run_evaluation(settings, jobs=jobs, on_progress=advance)
+    except Terminated:
+        typer.echo("nace: terminated; nothing written", err=True)
+        raise typer.Exit(143) from None
     except KeyboardInterrupt:
         typer.echo("nace: interrupted; nothing written", err=True)
         raise typer.Exit(130) from None

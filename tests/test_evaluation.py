@@ -6,7 +6,13 @@ from __future__ import annotations
 import builtins
 import csv
 import json
+import os
+import signal
 import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -437,7 +443,6 @@ def test_ctrl_c_in_the_parent_stops_the_workers_and_goes_on(monkeypatch):
 
 
 def test_workers_leave_ctrl_c_to_the_parent():
-    import signal
     from nace_cli.study.evaluation import _init_worker
     before = signal.getsignal(signal.SIGINT)
     try:
@@ -494,3 +499,56 @@ def test_reward_windows_are_the_same_file_with_two_jobs(nace, tmp_path):
     text = (tmp_path / "jobs1.csv").read_text()
     assert text == (tmp_path / "jobs2.csv").read_text()
     assert [row["timestep"] for row in rows_of(tmp_path / "jobs1.csv")] == ["100", "150"] * 2
+
+
+def _children(pid: int) -> list[int]:
+    """Live processes whose parent is ``pid`` (from /proc; zombies count as ended)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        state, parent = stat.rsplit(")", 1)[1].split()[:2]
+        if int(parent) == pid and state != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+@pytest.mark.parametrize("name, code", [("SIGINT", 130), ("SIGTERM", 143), ("SIGKILL", -9)])
+def test_the_workers_end_when_the_parent_alone_is_signalled(tmp_path, name, code):
+    """A supervisor signals the first process alone, not its group: the workers still end."""
+    parent = subprocess.Popen(
+        [sys.executable, "-m", "nace_cli", "eval", "food-with-cat", "--runs", "4", "--jobs",
+         "2", "--timesteps", "100000", "--json"], cwd=tmp_path, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        workers = _children(parent.pid)
+        while len(workers) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+            workers = _children(parent.pid)
+        assert len(workers) >= 2, "the evaluation never started its workers"
+        time.sleep(0.5)  # into their runs
+        os.kill(parent.pid, getattr(signal, name))
+        assert parent.wait(timeout=30) == code
+        deadline = time.monotonic() + 10
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not [w for w in workers if _alive(w)]
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        parent.wait()
+        parent.stderr.close()

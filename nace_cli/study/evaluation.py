@@ -21,9 +21,11 @@ from __future__ import annotations
 import csv
 import math
 import multiprocessing
+import os
 import queue as queues
 import signal
 import statistics
+import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -194,11 +196,36 @@ _progress_queue = None
 """In a worker process: where its runs' progress goes."""
 
 
-def _init_worker(progress) -> None:
-    """A worker leaves Ctrl-C to the parent, which stops it."""
+PARENT_CHECK_SECONDS = 0.25
+"""How often a worker looks whether its parent is still there."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM reached the process that runs the workers: it stops them as Ctrl-C does."""
+
+
+def _init_worker(progress, watch_parent: bool = False) -> None:
+    """A worker leaves Ctrl-C to the parent, which stops it; and ends itself when the parent
+    is gone, however it went (a SIGKILL leaves no time to stop anyone)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's: the parent ends it so
     global _progress_queue
     _progress_queue = progress
+    if watch_parent:  # the process that started it: this one, or a fork server of its own
+        threading.Thread(target=_end_with, args=(os.getppid(),), daemon=True,
+                         name="nace-parent-watch").start()
+
+
+def _end_with(parent: int) -> None:
+    """Exit this process as soon as ``parent`` is no longer its parent (it died, and the
+    process was handed to another)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_SECONDS)
+    os._exit(1)
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated()
 
 
 def _run_in_worker(settings: EvalSettings, run: int) -> RunOutcome:
@@ -211,7 +238,8 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
     """Every run of ``settings``, ``jobs`` at a time in separate processes; the numbers do not
     depend on ``jobs``. ``on_progress(run, timesteps_done)`` is called in this process.
 
-    On Ctrl-C (a KeyboardInterrupt here) the workers are stopped and the interrupt goes on."""
+    On Ctrl-C (a KeyboardInterrupt here), SIGINT or SIGTERM the workers are stopped and the
+    interrupt goes on (:class:`Terminated` for SIGTERM)."""
     check_target(settings)  # a bad target fails here, once
     runs = range(1, settings.runs + 1)
     if jobs <= 1 or settings.runs == 1:
@@ -221,8 +249,16 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
                 for run in runs]
     outcomes: dict[int, RunOutcome] = {}
     progress = multiprocessing.Queue()
+    # a supervisor or a job scheduler stops a job by signalling its first process alone:
+    # SIGTERM and SIGINT then stop the workers too (SIGINT even where a shell started this
+    # in the background, ignoring it); were this process killed outright, each worker sees
+    # its parent gone and ends
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers[signal.SIGTERM] = signal.signal(signal.SIGTERM, _raise_terminated)
+        handlers[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)
     pool = ProcessPoolExecutor(max_workers=min(jobs, settings.runs),
-                               initializer=_init_worker, initargs=(progress,))
+                               initializer=_init_worker, initargs=(progress, True))
     try:
         pending = {pool.submit(_run_in_worker, settings, run) for run in runs}
         while pending:
@@ -239,6 +275,8 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
     finally:
         progress.close()
         progress.cancel_join_thread()
+        for number, handler in handlers.items():
+            signal.signal(number, handler)
     pool.shutdown()
     return [outcomes[run] for run in runs]
 
