@@ -3,6 +3,7 @@ fast it learned: score (at checkpoints), steps to the first reward, rules, wall 
 
     python benchmarks/levels.py                      # the original levels, seeds 1-5, 300 steps
     python benchmarks/levels.py --levels food pong --steps 600 --seeds 1 2 3 --jobs 2
+    python benchmarks/levels.py --paper              # and the paper's agent beside it
 """
 
 from __future__ import annotations
@@ -64,11 +65,20 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
                         help="agent settings other than the defaults, e.g. horizon=50 "
                              "world_curiosity=true")
+    parser.add_argument("--paper", action="store_true",
+                        help="also run the paper's agent (every addition with a switch off) "
+                             "and print its figures beside these")
     args = parser.parse_args(argv)
     settings = dict(setting(text) for text in args.set)
+    paper = {field.name: getattr(AgentConfig(**settings).as_paper(), field.name)
+             for field in fields(AgentConfig)}
     jobs = [(level, seed, args.steps, settings) for level in args.levels for seed in args.seeds]
+    if args.paper:
+        jobs += [(level, seed, args.steps, paper) for level in args.levels
+                 for seed in args.seeds]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(one_run, jobs))
+        everything = list(pool.map(one_run, jobs))
+    results = everything[:len(everything) // 2] if args.paper else everything
     marks = [k for k in CHECKPOINTS if k <= args.steps]
     header = (f"{'level':16} {'mean score':>10} {'per seed':>22} "
               + " ".join(f"{'@' + str(k):>6}" for k in marks)
@@ -96,6 +106,27 @@ def main(argv: list[str]) -> None:
             for r in rows:
                 print(f"    seed {r['seed']}: score {r['score']} halves {r['halves']} "
                       f"events {r['events']} behaviours {r['behaviours']}")
+
+
+    if args.paper:
+        beside(args.levels, results, everything[len(results):], args.steps)
+
+
+def beside(levels: list[str], ours: list[dict], paper: list[dict], steps: int) -> None:
+    """Mean score, worst seed and speed of this agent and of the paper's, level by level."""
+    print("\nbeside the paper's agent (--paper: every addition with a switch turned off)")
+    print(f"{'level':16} {'mean':>7} {'paper':>7} {'worst':>6} {'paper':>6} "
+          f"{'steps/s':>8} {'paper':>8}")
+    for level in levels:
+        figures = []
+        for results in (ours, paper):
+            rows = [r for r in results if r["level"] == level]
+            figures.append((statistics.mean(r["score"] for r in rows),
+                            min(r["score"] for r in rows),
+                            steps * len(rows) / sum(r["seconds"] for r in rows)))
+        (mean, worst, rate), (paper_mean, paper_worst, paper_rate) = figures
+        print(f"{level:16} {mean:7.1f} {paper_mean:7.1f} {worst:6d} {paper_worst:6d} "
+              f"{rate:8.0f} {paper_rate:8.0f}")
 
 
 if __name__ == "__main__":

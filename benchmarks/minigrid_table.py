@@ -60,6 +60,9 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--horizon", type=int, default=AgentConfig.horizon)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--paper", action="store_true",
+                        help="also evaluate the paper's agent (every addition with a switch "
+                             "off) and print its mean beside each")
     args = parser.parse_args(argv)
     env_ids = [env_id_of(name) for name in args.envs]
     try:
@@ -76,7 +79,8 @@ def main(argv: list[str]) -> None:
           f"{args.seed + args.runs - 1}, horizon {args.horizon}, {args.jobs} jobs; "
           f"reward: mean episode reward over the second half of the budget")
     header = (f"{'environment':22} {'mean':>6} {'std':>6} {'min':>6} {'target':>7} "
-              f"{'paper':>6} {'original':>8} {'1st success':>11} {'episodes':>8} {'wall s':>7}")
+              f"{'paper':>6} {'original':>8} {'1st success':>11} {'episodes':>8} {'wall s':>7}"
+              + (f" {'--paper':>7} {'min':>6} {'wall s':>7}" if args.paper else ""))
     print(header)
     started = time.perf_counter()
     for env_id in env_ids:
@@ -88,11 +92,17 @@ def main(argv: list[str]) -> None:
         def figure(table: dict) -> str:
             return f"{table[short]:.2f}" if short in table else "-"
         first = f"{s.first_success:.0f}" if s.first_success is not None else "-"
+        beside = ""
+        if args.paper:
+            p = run_evaluation(EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs,
+                                            args.seed, config.as_paper()),
+                               jobs=args.jobs).summary
+            beside = f" {p.mean:7.3f} {min(p.per_run):6.3f} {p.seconds:7.1f}"
         print(f"{short:22} {s.mean:6.3f} {s.std:6.3f} {min(s.per_run):6.3f} "
               f"{figure(TARGETS) if default else '-':>7} "
               f"{figure(PAPER.get(args.horizon, {})):>6} "
               f"{figure(ORIGINAL) if default else '-':>8} {first:>11} "
-              f"{s.episodes:8.1f} {s.seconds:7.1f}", flush=True)
+              f"{s.episodes:8.1f} {s.seconds:7.1f}{beside}", flush=True)
     print(f"total wall time {time.perf_counter() - started:.0f} s")
 
 

@@ -143,6 +143,10 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         help="Remember cells outside the view; off: only the current window is known.")),
 }
 """The agent's parameters as options, declared once for every command that runs the agent."""
+PAPER = typer.Option(
+    False, "--paper",
+    help="The paper's agent: every addition beyond the paper that has a switch turned off "
+         "(over the switches given; docs/agent.md lists the additions without a switch).")
 AGENT = AgentConfig()
 """Stands for the agent's options in a command's signature (see :func:`takes_agent_options`)."""
 
@@ -155,11 +159,16 @@ def takes_agent_options(command: Callable) -> Callable:
     added = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=option,
                                annotation=annotation)
              for name, (annotation, option) in AGENT_OPTIONS.items()]
+    added.append(inspect.Parameter("paper", inspect.Parameter.KEYWORD_ONLY, default=PAPER,
+                                   annotation=bool))
 
     @functools.wraps(command)
     def run(*args, **kwargs):
         settings = {name: kwargs.pop(name) for name in AGENT_OPTIONS if name in kwargs}
-        return command(*args, agent_config=AgentConfig(**settings), **kwargs)
+        config = AgentConfig(**settings)
+        if kwargs.pop("paper", False):
+            config = config.as_paper()
+        return command(*args, agent_config=config, **kwargs)
 
     run.__signature__ = signature.replace(parameters=kept + added)
     annotations = dict(getattr(command, "__annotations__", {}))

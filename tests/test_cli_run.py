@@ -354,3 +354,20 @@ def test_nace_alone_prints_the_help(capsys):
         main([])
     assert stopped.value.code == 0
     assert "Usage: nace" in capsys.readouterr().out
+
+
+def test_paper_runs_the_papers_agent(nace, tmp_path):
+    """`--paper` turns off every addition that has a switch, whatever else is given, and the
+    knowledge file says so; the run is then another run than the default's."""
+    from nace_cli.agent.config import PAPER_SETTINGS, AgentConfig
+
+    result = nace("run", "food", "--steps", "120", "--seed", "1", "--json", "--paper",
+                  "--horizon", "60", "--save", "paper.json")
+    assert result.exit_code == 0, result.output
+    config = json.loads((tmp_path / "paper.json").read_text())["config"]
+    assert {name: config[name] for name in PAPER_SETTINGS} == PAPER_SETTINGS
+    assert config["horizon"] == 60  # other options still count
+    assert AgentConfig().as_paper() != AgentConfig()
+    default = nace("run", "food", "--steps", "120", "--seed", "1", "--json", "--horizon", "60",
+                   "--no-save")
+    assert json.loads(default.stdout)["behaviours"] != json.loads(result.stdout)["behaviours"]

@@ -269,16 +269,7 @@ class NaceAgent:
         last = self.last_decision
         if not self.config.keep_unchanged_plans or last is None or len(last.plan) < 2 or \
                 last.behaviour not in ("ACHIEVE", "CURIOUS", "EXPLORE") or \
-                self._planned_with is None:
-            return None
-        rule_set, ranks = self._planned_with
-        if predictor.rule_set != rule_set or (
-                last.behaviour != "ACHIEVE" and predictor.signature[1] != ranks) or \
-                last.expected is None or \
-                last.expected.inventory != self.belief.inventory or \
-                self.last_step is None or self.last_step.values_after != \
-                self.last_step.values_before or self._expected_grid is None or \
-                not np.array_equal(self._expected_grid, self.belief.grid):
+                not self._premises_hold(predictor, same_ranks=last.behaviour != "ACHIEVE"):
             return None
         rest = last.plan[1:]
         final = _follow(predictor, start, rest)
@@ -292,6 +283,20 @@ class NaceAgent:
         gained = age(final)
         return ("EXPLORE", Plan(rest, final, gained)) \
             if final.certainty >= 1.0 and gained > 0 else None
+
+    def _premises_hold(self, predictor: Predictor, same_ranks: bool) -> bool:
+        """Whether the last search's premises still hold: the same rules (in the same order
+        of expectation, with ``same_ranks``), and a last step that went exactly as foreseen,
+        every cell of the map included, with no change in the values."""
+        if self._planned_with is None or self.last_step is None or self._expected_grid is None:
+            return False
+        rule_set, ranks = self._planned_with
+        if predictor.rule_set != rule_set or (same_ranks and predictor.signature[1] != ranks):
+            return False
+        step, expected = self.last_step, self.last_decision.expected
+        return expected is not None and expected.inventory == self.belief.inventory and \
+            step.values_after == step.values_before and \
+            np.array_equal(self._expected_grid, self.belief.grid)
 
     def _search(self, predictor: Predictor, start: Prediction,
                 age: Callable[[Prediction], int]) -> tuple[str, Optional[Plan], int]:

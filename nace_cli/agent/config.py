@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from typing import Optional
 
 
@@ -64,6 +64,11 @@ class AgentConfig:
     state_tracking: bool = True
     """Remember cells outside the view window; off: only the current window is known."""
 
+    def as_paper(self) -> "AgentConfig":
+        """This configuration with every addition beyond the paper that has a switch turned
+        off (:data:`PAPER_SETTINGS`); ``docs/agent.md`` lists those that have none."""
+        return replace(self, **PAPER_SETTINGS)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -71,3 +76,16 @@ class AgentConfig:
     def from_dict(cls, data: dict) -> "AgentConfig":
         known = {f.name for f in fields(cls)}
         return cls(**{key: value for key, value in data.items() if key in known})
+
+
+PAPER_SETTINGS = {
+    "world_curiosity": True,  # the paper's agent is curious about every change it foresees
+    "encounter_curiosity": False,
+    "stale_after_gain": False,
+    "doubt_overdue_plans": False,
+    "paid_shortcuts": False,
+    "cautious_experiments": False,
+    "behind_blockers": False,
+    "keep_unchanged_plans": False,
+}
+"""The settings that make this agent the paper's, as far as switches go (``--paper``)."""
