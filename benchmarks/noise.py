@@ -1,0 +1,98 @@
+"""The agent under action noise: each action replaced by a random one with probability
+``--slippery``, on the shipped levels and on MiniGrid, for one or more truth-expectation
+thresholds (the paper: a higher threshold helps under noise, but costs samples).
+
+    python benchmarks/noise.py                                  # slippery 0 0.1 0.2 0.3
+    python benchmarks/noise.py --thresholds 0.5 0.6 0.7 --slippery 0 0.1 0.2
+    python benchmarks/noise.py --levels food soccer --envs     # levels only
+
+Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
+brackets, and steps per second; each slippery column also gives the share of the noise-free
+mean. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs of
+``--timesteps`` timesteps (the mean episode reward of the second half), its worst run, and the
+wall time of the evaluation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.runner import run
+from nace_cli.world.level import resolve_level
+from nace_cli.world.simulator import GridWorld
+
+LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
+          "sokoban-puzzle", "cup-on-table", "food-with-cat"]
+ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
+
+
+def level_run(job: tuple[str, int, int, float, float]) -> tuple[tuple, int, float]:
+    level, seed, steps, slippery, threshold = job
+    env = GridWorld(resolve_level(level), slippery=slippery or None)
+    result = run(env, NaceAgent(env.spec, AgentConfig(threshold=threshold), seed=seed),
+                 steps, seed)
+    return (level, slippery, threshold), result.score, result.steps / result.seconds
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--slippery", nargs="+", type=float, default=[0.0, 0.1, 0.2, 0.3])
+    parser.add_argument("--thresholds", nargs="+", type=float, default=[0.5])
+    parser.add_argument("--levels", nargs="*", default=LEVELS)
+    parser.add_argument("--envs", nargs="*", default=ENVIRONMENTS,
+                        help="MiniGrid environment ids; none: levels only")
+    parser.add_argument("--seeds", nargs="+", type=int, default=list(range(1, 11)))
+    parser.add_argument("--steps", type=int, default=300)
+    parser.add_argument("--runs", type=int, default=10)
+    parser.add_argument("--timesteps", type=int, default=1000)
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args(argv)
+    noises = args.slippery
+    columns = "".join(f"{'slippery ' + format(p, 'g'):>26}" for p in noises)
+    if args.levels:
+        jobs = [(level, seed, args.steps, p, t) for level in args.levels
+                for t in args.thresholds for p in noises for seed in args.seeds]
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            done = list(pool.map(level_run, jobs))
+        print(f"levels: {args.steps} steps, seeds {' '.join(map(str, args.seeds))}; mean score "
+              f"(worst seed) share of the noise-free mean, steps/s")
+        print(f"{'level':16} {'threshold':>9}{columns}")
+        for level in args.levels:
+            for t in args.thresholds:
+                cells, clean = [], None
+                for p in noises:
+                    runs = [(score, rate) for key, score, rate in done if key == (level, p, t)]
+                    mean = statistics.mean(score for score, _ in runs)
+                    clean = mean if p == 0 else clean
+                    share = f"{mean / clean:4.0%}" if clean and p else "    "
+                    rate = statistics.median(rate for _, rate in runs)
+                    worst = min(score for score, _ in runs)
+                    cells.append(f"{mean:8.1f} ({worst:3d}) {share} {rate:6.0f}")
+                print(f"{level:16} {t:9.2f}" + "".join(f"{cell:>26}" for cell in cells),
+                      flush=True)
+    if args.envs:
+        from nace_cli.study.evaluation import EvalSettings, run_evaluation
+
+        print(f"\nMiniGrid: {args.runs} runs x {args.timesteps} timesteps; mean (worst run), "
+              f"wall s")
+        print(f"{'environment':26} {'threshold':>9}{columns}")
+        for env_id in args.envs:
+            for t in args.thresholds:
+                cells = []
+                for p in noises:
+                    settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, 1,
+                                            AgentConfig(threshold=t), p or None)
+                    s = run_evaluation(settings, jobs=args.jobs).summary
+                    cells.append(f"{s.mean:6.3f} ({min(s.per_run):5.3f}) {s.seconds:7.1f}")
+                print(f"{env_id:26} {t:9.2f}" + "".join(f"{cell:>26}" for cell in cells),
+                      flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
