@@ -18,10 +18,8 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.atomic import write_atomic
 from nace_cli.runner import AgentRun
 from nace_cli.targets import new_agent, open_target
+from nace_cli.world.level import shipped_level_names
 
-SHIPPED_TARGETS = ("cup-on-table", "egg-delivery", "electric-fences", "food", "food-with-cat",
-                   "keys-and-doors", "maze", "orchard", "pong", "soccer", "sokoban",
-                   "sokoban-puzzle")
 MINIGRID_TARGETS = ("minigrid:MiniGrid-Empty-8x8-v0", "minigrid:MiniGrid-DoorKey-6x6-v0",
                     "minigrid:MiniGrid-LavaGapS5-v0")
 SEEDS = (1, 2, 3)
@@ -73,7 +71,9 @@ class Trajectory:
 
 
 def cases(minigrid: bool = True) -> list[Case]:
-    targets = SHIPPED_TARGETS + (MINIGRID_TARGETS if minigrid else ())
+    """Every shipped level (a new one has no golden trajectory until the file is renewed),
+    then the MiniGrid tasks."""
+    targets = tuple(shipped_level_names()) + (MINIGRID_TARGETS if minigrid else ())
     return [Case(target, seed) for target in targets for seed in SEEDS]
 
 
