@@ -161,7 +161,8 @@ class NaceAgent:
         self._predictor = Predictor(rules, codes, self.belief.padded_width, focus_codes,
                                     objective, where=self.belief.flat, self_code=self_code,
                                     world_curiosity=config.world_curiosity,
-                                    encounter_curiosity=config.encounter_curiosity)
+                                    encounter_curiosity=config.encounter_curiosity,
+                                    made_of=made_of)
         return self._predictor
 
     def present(self, predictor: Predictor) -> Prediction:
@@ -216,13 +217,12 @@ class NaceAgent:
 
     def decide(self) -> Decision:
         predictor, start = self.model()
-        age = self._age_function()
-        kept = self._unchanged_plan(predictor, start, age)
+        kept = self._unchanged_plan(predictor, start)
         if kept is not None:
             behaviour, plan = kept
             states = 0
         else:
-            behaviour, plan, states = self._search(predictor, start, age)
+            behaviour, plan, states = self._search(predictor, start, self._age_function())
             self._planned_with = predictor.signature
         if plan is None:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
@@ -254,8 +254,8 @@ class NaceAgent:
                         for a in state.anchors if cells[a] == agent_code), default=0)
         return age
 
-    def _unchanged_plan(self, predictor: Predictor, start: Prediction,
-                        age: Callable[[Prediction], int]) -> Optional[tuple[str, Plan]]:
+    def _unchanged_plan(self, predictor: Predictor,
+                        start: Prediction) -> Optional[tuple[str, Plan]]:
         """The rest of the last plan, if nothing it rested on has changed: the same rules
         (``Predictor.signature``) and the world exactly as foreseen, no cell seen otherwise
         and none newly seen. Then a search would find it again, but for ties between equally
@@ -280,7 +280,7 @@ class NaceAgent:
         if last.behaviour == "CURIOUS":
             return ("CURIOUS", Plan(rest, final, final.certainty)) \
                 if final.certainty < self.config.curiosity_ceiling else None
-        gained = age(final)
+        gained = self._age_function()(final)
         return ("EXPLORE", Plan(rest, final, gained)) \
             if final.certainty >= 1.0 and gained > 0 else None
 
@@ -291,7 +291,8 @@ class NaceAgent:
         if self._planned_with is None or self.last_step is None or self._expected_grid is None:
             return False
         rule_set, ranks = self._planned_with
-        if predictor.rule_set != rule_set or (same_ranks and predictor.signature[1] != ranks):
+        now_rules, now_ranks = predictor.signature
+        if now_rules != rule_set or (same_ranks and now_ranks != ranks):
             return False
         step, expected = self.last_step, self.last_decision.expected
         return expected is not None and expected.inventory == self.belief.inventory and \

@@ -155,7 +155,8 @@ class Predictor:
                  padded_width: int, focus_codes: Iterable[int],
                  objective: Optional[tuple[int, int, int]] = None,
                  where: Optional[Callable] = None, self_code: Optional[int] = None,
-                 world_curiosity: bool = False, encounter_curiosity: bool = False) -> None:
+                 world_curiosity: bool = False, encounter_curiosity: bool = False,
+                 made_of: Optional[tuple] = None) -> None:
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -190,11 +191,11 @@ class Predictor:
         for by_code in self.groups.values():
             for group in by_code.values():
                 group.freeze()
-        self.signature = signature(rules, codes, self.focus_codes, objective, self_code,
-                                   world_curiosity, encounter_curiosity)
-        """All the predictions rest on: two predictors of one signature predict the same."""
-        self.rule_set = self.signature[0]
-        """What the predictions rest on, but for the rules' expectations."""
+        self.signature = made_of if made_of is not None else signature(
+            rules, codes, self.focus_codes, objective, self_code, world_curiosity,
+            encounter_curiosity)
+        """All the predictions rest on (:func:`signature`): two predictors of one signature
+        predict the same."""
         self.positional = any(rule.where is not None for rule, _ in rules)
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
