@@ -457,29 +457,123 @@ def eval_command(
         raise failure
 
 
+@app.command("sweep")
+@reports_errors
+def sweep_command(
+    spec: Path = typer.Argument(..., help="The sweep's spec, a TOML file (docs/sweeps.md)."),
+    out: Optional[Path] = typer.Option(
+        None, help="The CSV: the rows of `nace eval --out`, with a column for the target and "
+                   "each setting (default: SPEC's name with .csv, here). Its state is kept "
+                   "beside it, in OUT.sweep.json."),
+    jobs: int = typer.Option(1, min=1, help="Runs at a time: worker processes, or the CPUs of "
+                                            "a local Ray; the rows do not depend on it."),
+    backend: str = typer.Option("local", help="local (a process pool) or ray (Ray tasks; "
+                                              "needs the ray extra)."),
+    address: Optional[str] = typer.Option(
+        None, help="With --backend ray: the Ray cluster to run on (default: a Ray of its own "
+                   "on this machine, with JOBS CPUs)."),
+    restart: bool = typer.Option(False, "--restart",
+                                 help="Start over, dropping what an earlier sweep into OUT "
+                                      "finished."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object: the summary."),
+) -> None:
+    """Run the evaluation of `nace eval` over a grid of targets, settings and seeds.
+
+    Each finished run is saved as it ends, so a sweep stopped in any way loses only the runs
+    it was in the middle of: the same command again runs the rest. The summary gives, per
+    cell (a target under one combination of settings), the mean and sample standard deviation
+    over its runs of the run's figure, as `nace eval` has it.
+    """
+    import time
+
+    from rich.console import Console
+
+    from nace_cli.study.pool import Terminated
+    from nace_cli.study.sweep import load_spec, open_state, run_sweep, summarise, \
+        summary_json
+    from nace_cli.ui.eval_view import sweep_progress, sweep_table
+
+    if backend not in ("local", "ray"):
+        raise NaceError(f"--backend: no backend '{backend}' (backends: local, ray)")
+    if address is not None and backend != "ray":
+        raise NaceError("--address names a Ray cluster: it needs --backend ray")
+    sweep = load_spec(spec)
+    out = out if out is not None else Path(spec.stem + ".csv")
+    state = open_state(sweep, out, restart)
+    if backend == "ray":
+        from nace_cli.study.ray_backend import require_ray
+        require_ray()
+    console = Console(stderr=True)
+    started = time.perf_counter()
+    try:
+        with sweep_progress(console, sweep, state.done(),
+                            disable=json_output or not console.is_terminal) as (advance, ended):
+            run_sweep(state, out, jobs, backend, address, advance, ended)
+    except Terminated:
+        typer.echo(f"nace: terminated; the finished runs are in {out}", err=True)
+        raise typer.Exit(143) from None
+    except KeyboardInterrupt:
+        typer.echo(f"nace: interrupted; the finished runs are in {out}", err=True)
+        raise typer.Exit(130) from None
+    seconds = time.perf_counter() - started
+    if json_output:
+        typer.echo(json.dumps(dict(summary_json(state, seconds), csv=str(out))))
+    else:
+        Console().print(sweep_table(sweep, summarise(state), str(out), seconds))
+    failed = sum(1 for record in state.finished.values() if record.error is not None)
+    if failed:
+        typer.echo(f"nace: {failed} of {len(sweep.runs())} runs failed (the table gives the "
+                   f"first error of each cell); the same command runs them again", err=True)
+        raise typer.Exit(1)
+
+
 @app.command("plot")
 @reports_errors
 def plot_command(
-    files: list[Path] = typer.Argument(..., help="Evaluation CSV files (from `nace eval --out`)."),
+    files: list[Path] = typer.Argument(..., help="Evaluation CSV files (from `nace eval --out` "
+                                                 "or `nace sweep`)."),
     out: Optional[Path] = typer.Option(
         None, help="Save the curves as an image (" + ", ".join(IMAGE_SUFFIXES) + "; needs the "
                    "plot extra; missing folders are made); without it, or without matplotlib, "
                    "a chart is drawn in the terminal."),
     bucket: int = typer.Option(100, min=1, help="Timesteps per point of a curve."),
+    by: Optional[list[str]] = typer.Option(
+        None, help="For a sweep's CSV: one curve per value of this column (a setting, the "
+                   "target or the variant; give it again for more), pooling the runs of the "
+                   "rest; default: one curve per cell."),
+    where: Optional[list[str]] = typer.Option(
+        None, help="For a sweep's CSV: only the rows where COLUMN=VALUE (give it again for "
+                   "more), e.g. target=food."),
 ) -> None:
-    """Learning curves, one line per file: per BUCKET timesteps the mean episode reward over
-    runs (for a level without episode ends, the reward gained in the bucket), with its spread
-    (one sample standard deviation)."""
-    from nace_cli.study.evaluation import learning_curve, read_csv
+    """Learning curves, one line per file (per cell, or per value of --by, of a sweep's
+    file): per BUCKET timesteps the mean episode reward over runs (for a level without episode
+    ends, the reward gained in the bucket), with its spread (one sample standard deviation)."""
+    from nace_cli.study.evaluation import learning_curve, read_results
 
     if out is not None:
         check_image_output(out)
+    chosen = {}
+    for condition in where or ():
+        name, equals, value = condition.partition("=")
+        if not equals or not name.strip():
+            raise NaceError(f"--where {condition!r}: give COLUMN=VALUE, e.g. target=food")
+        chosen[name.strip()] = value.strip()
     curves = {}
     for path in files:
-        label = path.stem
-        while label in curves:
-            label += "'"
-        curves[label] = learning_curve(read_csv(path), bucket)
+        results = read_results(path)
+        if not results.labels and (by or chosen):
+            raise NaceError("has no columns to group or choose by: --by and --where are for "
+                            "a sweep's CSV", path)
+        groups = results.groups(by or None, chosen, path)
+        if not groups:
+            raise NaceError("no rows" + (" where " + ", ".join(where) if where else ""), path)
+        for key, episodes in groups.items():
+            shown = " ".join(f"{name}={value}" for name, value in key)
+            label = (f"{path.stem} {shown}" if len(files) > 1 else shown) if key else path.stem
+            while label in curves:
+                label += "'"
+            curves[label] = learning_curve(episodes, bucket)
     if out is not None:
         try:
             save_image(curves, out)

@@ -3,6 +3,7 @@ environment the agent can use, in one place for every command."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Optional
 
@@ -14,10 +15,14 @@ from nace_cli.world.level import resolve_level
 if TYPE_CHECKING:  # the agent and the simulator need numpy; imported when a run begins
     from nace_cli.agent.agent import NaceAgent
     from nace_cli.agent.knowledge_file import SavedKnowledge
+    from nace_cli.world.level import Level
 
 MINIGRID_PREFIX = "minigrid:"
-TARGET_HELP = ("A level file, the name of a shipped level (see `nace levels`), or "
-               "minigrid:ENV_ID (e.g. minigrid:MiniGrid-DoorKey-8x8-v0; needs the minigrid extra).")
+GENERATE_PREFIX = "generate:"
+TARGET_HELP = ("A level file, the name of a shipped level (see `nace levels`), "
+               "generate:KIND[:width=W,height=H,seed=S,COUNT=N...] for a generated level (as "
+               "`nace generate` makes it), or minigrid:ENV_ID (e.g. "
+               "minigrid:MiniGrid-DoorKey-8x8-v0; needs the minigrid extra).")
 
 
 @dataclass(frozen=True)
@@ -49,9 +54,36 @@ def open_target(text: str, slippery: Optional[float] = None) -> Target:
         return Target(env, env.spec.name)
     from nace_cli.world.simulator import GridWorld
 
-    level = resolve_level(text)
+    level = generated_level(text) if text.startswith(GENERATE_PREFIX) else resolve_level(text)
     episodic = level.episode_length is not None or level.ends_when_gone is not None
     return Target(GridWorld(level, slippery=slippery), level.name, episodic)
+
+
+def generated_level(text: str) -> "Level":
+    """The level that ``generate:KIND[:NAME=VALUE,...]`` names: ``nace generate KIND`` with
+    those options (width, height, seed and the kind's counts)."""
+    from nace_cli.world.level import parse_level
+
+    kind, _, given = text[len(GENERATE_PREFIX):].partition(":")
+    options: dict[str, int] = {}
+    for item in filter(None, (part.strip() for part in given.split(","))):
+        name, equals, value = item.partition("=")
+        name = name.strip().replace("-", "_")
+        try:
+            options[name] = int(value)
+        except ValueError:
+            raise TargetError(f"{text}: {item!r} is not NAME=WHOLE_NUMBER") from None
+        if not equals or not name:
+            raise TargetError(f"{text}: {item!r} is not NAME=WHOLE_NUMBER")
+    return parse_level(_generated_text(kind.strip(), tuple(sorted(options.items()))),
+                       source=text)
+
+
+@functools.lru_cache(maxsize=32)
+def _generated_text(kind: str, options: tuple) -> str:
+    from nace_cli.world.generate import generate
+
+    return generate(kind, **dict(options))
 
 
 def new_agent(target: Target, config: AgentConfig, seed: int,

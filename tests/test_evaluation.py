@@ -443,7 +443,7 @@ def test_ctrl_c_in_the_parent_stops_the_workers_and_goes_on(monkeypatch):
 
 
 def test_workers_leave_ctrl_c_to_the_parent():
-    from nace_cli.study.evaluation import _init_worker
+    from nace_cli.study.pool import _init_worker
     before = signal.getsignal(signal.SIGINT)
     try:
         _init_worker(None)

@@ -89,3 +89,26 @@ PAPER_SETTINGS = {
     "keep_unchanged_plans": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
+
+
+def checked_setting(name: str, value: object) -> object:
+    """``value`` as the agent's setting ``name`` (an int given for a share becomes a float);
+    a ValueError saying why where it cannot be one. Counts are at least 1, shares and
+    thresholds from 0 to 1, switches true or false."""
+    known = {f.name: f for f in fields(AgentConfig)}
+    if name not in known:
+        raise ValueError(f"no agent setting named '{name}' (settings: {', '.join(known)})")
+    default = known[name].default
+    if isinstance(default, bool) or default is None:
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} is a switch: true or false, not {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name} is a number, not {value!r}")
+    if isinstance(default, int):
+        if not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} is a whole number of at least 1, not {value!r}")
+        return value
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"{name} is from 0 to 1, not {value!r}")
+    return float(value)

@@ -20,15 +20,9 @@ from __future__ import annotations
 
 import csv
 import math
-import multiprocessing
-import os
-import queue as queues
-import signal
 import statistics
-import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -36,6 +30,7 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.atomic import check_output, write_atomic
 from nace_cli.errors import NaceError
 from nace_cli.runner import AgentRun
+from nace_cli.study.pool import Task, Terminated, run_tasks  # noqa: F401 (Terminated: for callers)
 from nace_cli.targets import Target, new_agent, open_target
 
 CSV_COLUMNS = ("run", "seed", "timestep", "episode", "length", "reward")
@@ -192,45 +187,8 @@ def evaluate_run(settings: EvalSettings, run: int,
 
 
 # --- runs in other processes --------------------------------------------------------------
-_progress_queue = None
-"""In a worker process: where its runs' progress goes."""
-
-
-PARENT_CHECK_SECONDS = 0.25
-"""How often a worker looks whether its parent is still there."""
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM reached the process that runs the workers: it stops them as Ctrl-C does."""
-
-
-def _init_worker(progress, watch_parent: bool = False) -> None:
-    """A worker leaves Ctrl-C to the parent, which stops it; and ends itself when the parent
-    is gone, however it went (a SIGKILL leaves no time to stop anyone)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's: the parent ends it so
-    global _progress_queue
-    _progress_queue = progress
-    if watch_parent:  # the process that started it: this one, or a fork server of its own
-        threading.Thread(target=_end_with, args=(os.getppid(),), daemon=True,
-                         name="nace-parent-watch").start()
-
-
-def _end_with(parent: int) -> None:
-    """Exit this process as soon as ``parent`` is no longer its parent (it died, and the
-    process was handed to another)."""
-    while os.getppid() == parent:
-        time.sleep(PARENT_CHECK_SECONDS)
-    os._exit(1)
-
-
-def _raise_terminated(signum, frame) -> None:
-    raise Terminated()
-
-
-def _run_in_worker(settings: EvalSettings, run: int) -> RunOutcome:
-    progress = _progress_queue
-    return evaluate_run(settings, run, lambda done: progress.put((run, done)))
+def _run_task(settings: EvalSettings, run: int, report: Callable[[int], None]) -> RunOutcome:
+    return evaluate_run(settings, run, report)
 
 
 def evaluate(settings: EvalSettings, jobs: int = 1,
@@ -239,71 +197,18 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
     depend on ``jobs``. ``on_progress(run, timesteps_done)`` is called in this process.
 
     On Ctrl-C (a KeyboardInterrupt here), SIGINT or SIGTERM the workers are stopped and the
-    interrupt goes on (:class:`Terminated` for SIGTERM)."""
+    interrupt goes on (:class:`~nace_cli.study.pool.Terminated` for SIGTERM)."""
     check_target(settings)  # a bad target fails here, once
     runs = range(1, settings.runs + 1)
-    if jobs <= 1 or settings.runs == 1:
-        return [evaluate_run(settings, run,
-                             None if on_progress is None else
-                             (lambda done, run=run: on_progress(run, done)))
-                for run in runs]
     outcomes: dict[int, RunOutcome] = {}
-    progress = multiprocessing.Queue()
-    # a supervisor or a job scheduler stops a job by signalling its first process alone:
-    # SIGTERM and SIGINT then stop the workers too (SIGINT even where a shell started this
-    # in the background, ignoring it); were this process killed outright, each worker sees
-    # its parent gone and ends
-    handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        handlers[signal.SIGTERM] = signal.signal(signal.SIGTERM, _raise_terminated)
-        handlers[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)
-    pool = ProcessPoolExecutor(max_workers=min(jobs, settings.runs),
-                               initializer=_init_worker, initargs=(progress, True))
-    try:
-        pending = {pool.submit(_run_in_worker, settings, run) for run in runs}
-        while pending:
-            finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            _drain(progress, on_progress, outcomes)
-            for future in finished:
-                outcome = future.result()
-                outcomes[outcome.run] = outcome
-                if on_progress is not None:  # its last report may still be on its way
-                    on_progress(outcome.run, settings.timesteps)
-    except BaseException:
-        _stop(pool)
-        raise
-    finally:
-        progress.close()
-        progress.cancel_join_thread()
-        for number, handler in handlers.items():
-            signal.signal(number, handler)
-    pool.shutdown()
+
+    def finished(run: int, outcome: RunOutcome, error) -> None:
+        outcomes[run] = outcome
+        if on_progress is not None:  # its last report may still be on its way
+            on_progress(run, settings.timesteps)
+    run_tasks([Task(run, _run_task, (settings, run)) for run in runs], jobs, finished,
+              on_progress)
     return [outcomes[run] for run in runs]
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """Cancel what has not started and end the workers now, without waiting for their runs."""
-    processes = getattr(pool, "_processes", None) or {}  # the pool's own dict and thread:
-    manager = getattr(pool, "_executor_manager_thread", None)  # it forgets both on shutdown
-    pool.shutdown(wait=False, cancel_futures=True)
-    workers = list(processes.values())
-    for worker in workers:
-        if worker.is_alive():
-            worker.terminate()
-    if manager is not None:  # it sees the pool broken, and reaps the workers itself
-        manager.join()
-    for worker in workers:
-        worker.join()
-
-
-def _drain(progress, on_progress, finished: dict) -> None:
-    while True:
-        try:
-            run, done = progress.get_nowait()
-        except (queues.Empty, OSError, ValueError):
-            return
-        if on_progress is not None and run not in finished:
-            on_progress(run, done)
 
 
 def run_figure(outcome: RunOutcome) -> float:
@@ -376,9 +281,60 @@ _FIELDS = (("run", 1), ("seed", 0), ("timestep", 1), ("episode", 0), ("length", 
 """The integer fields of a row, with their least value."""
 
 
+@dataclass(frozen=True)
+class Results:
+    """The rows of an evaluation CSV (`nace eval --out`) or a sweep's (`nace sweep`), which
+    has columns in front naming each row's target and settings."""
+
+    labels: tuple[str, ...]
+    """The names of the columns in front (none in an evaluation's CSV)."""
+    rows: list[tuple[tuple[str, ...], Episode]]
+    """Each row's values of those columns, and its episode."""
+
+    def groups(self, by: Optional[list[str]] = None, where: Optional[dict[str, str]] = None,
+               path: Optional[Path] = None) -> dict[tuple[tuple[str, str], ...], list[Episode]]:
+        """The rows whose columns have the values ``where`` asks for, grouped by the columns
+        ``by`` (by every column in front without it), as ``((column, value), ...)``. Within a
+        group runs are numbered again, so that runs of different cells pooled in one group
+        stay apart."""
+        by = list(self.labels) if by is None else by
+        for name in list(by) + list(where or ()):
+            if name not in self.labels:
+                columns = ", ".join(self.labels) or "none besides " + ",".join(CSV_COLUMNS)
+                raise NaceError(f"has no column '{name}' to group or choose by (its columns "
+                                f"in front: {columns})", path)
+        chosen = [self.labels.index(name) for name in by]
+        tests = [(self.labels.index(name), value) for name, value in (where or {}).items()]
+        groups: dict[tuple, list[Episode]] = {}
+        numbers: dict[tuple, dict[tuple, int]] = {}
+        for labels, episode in self.rows:
+            if any(labels[index] != value for index, value in tests):
+                continue
+            key = tuple((self.labels[index], labels[index]) for index in chosen)
+            runs = numbers.setdefault(key, {})
+            number = runs.setdefault((labels, episode.run), len(runs) + 1)
+            groups.setdefault(key, []).append(replace(episode, run=number))
+        for key, episodes in groups.items():
+            if len({e.episode == 0 for e in episodes}) > 1:
+                shown = ", ".join(f"{name}={value}" for name, value in key) or "its rows"
+                raise NaceError(f"{shown}: mixes reward windows (episode 0) with episodes; "
+                                "group by the target", path)
+        return groups
+
+
 def read_csv(path: Path) -> list[Episode]:
     """The episodes of an evaluation CSV file; a file that is not one is a one-line error
     naming the line and column."""
+    results = read_results(path)
+    if results.labels:
+        raise NaceError(f"is a sweep's CSV (with columns {', '.join(results.labels)} in "
+                        "front), not an evaluation's", path)
+    return [episode for _, episode in results.rows]
+
+
+def read_results(path: Path) -> Results:
+    """The rows of an evaluation's or a sweep's CSV file; a file that is neither is a
+    one-line error naming the line and column."""
     path = Path(path)
     if path.is_dir():
         raise NaceError("is a directory, not an evaluation CSV", path)
@@ -395,23 +351,30 @@ def read_csv(path: Path) -> list[Episode]:
         raise NaceError(f"cannot read: {error.strerror or error}", path) from None
 
 
-def _read_rows(reader, path: Path) -> list[Episode]:
-    header = next(reader, None)
-    columns = tuple(header or ())
-    if columns not in (CSV_COLUMNS, OLD_CSV_COLUMNS):
-        raise NaceError(f"not an evaluation CSV (its header must be {','.join(CSV_COLUMNS)})",
-                        path, 1)
-    episodes: list[Episode] = []
-    windows: Optional[bool] = None
+def _read_rows(reader, path: Path) -> Results:
+    header = tuple(next(reader, None) or ())
+    if header == OLD_CSV_COLUMNS:
+        labels, columns = (), header
+    elif header[-len(CSV_COLUMNS):] == CSV_COLUMNS:
+        labels, columns = header[:-len(CSV_COLUMNS)], CSV_COLUMNS
+    else:
+        raise NaceError(f"not an evaluation CSV (its header must be {','.join(CSV_COLUMNS)}, "
+                        "maybe after columns of a sweep's settings)", path, 1)
+    for column, name in enumerate(labels, start=1):
+        if not name.strip() or name in labels[:column - 1] or name in CSV_COLUMNS:
+            raise NaceError(f"column name {name!r} is empty or taken", path, 1, column)
+    rows: list[tuple[tuple[str, ...], Episode]] = []
+    windows: dict[tuple[str, ...], bool] = {}
+    skip = len(labels)
     for row in reader:
         line = reader.line_num
         if not any(cell.strip() for cell in row):
             continue
-        if len(row) != len(columns):
-            raise NaceError(f"{len(row)} fields, expected {len(columns)} "
-                            f"({','.join(columns)})", path, line)
+        if len(row) != len(labels) + len(columns):
+            raise NaceError(f"{len(row)} fields, expected {len(labels) + len(columns)} "
+                            f"({','.join(labels + columns)})", path, line)
         values = []
-        for column, (name, least) in enumerate(_FIELDS, start=1):
+        for column, (name, least) in enumerate(_FIELDS, start=skip + 1):
             text = row[column - 1].strip()
             try:
                 value = int(text)
@@ -421,26 +384,27 @@ def _read_rows(reader, path: Path) -> list[Episode]:
             if value < least:
                 raise NaceError(f"{name} {value} is less than {least}", path, line, column)
             values.append(value)
+        text = row[skip + 5].strip()
         try:
-            reward = float(row[5])
+            reward = float(text)
         except ValueError:
-            raise NaceError(f"reward {row[5].strip()!r} is not a number", path, line,
-                            6) from None
+            raise NaceError(f"reward {text!r} is not a number", path, line,
+                            skip + 6) from None
         if not math.isfinite(reward):
-            raise NaceError(f"reward {row[5].strip()!r} is not a finite number", path, line, 6)
+            raise NaceError(f"reward {text!r} is not a finite number", path, line, skip + 6)
         if len(columns) == 7:
             finished = row[6].strip()
             if finished not in ("0", "1"):
                 raise NaceError(f"finished {finished!r} is not 0 or 1", path, line, 7)
             if finished == "0":
                 continue  # an episode the budget cut off: not part of the curves
+        key = tuple(row[:skip])
         window = values[3] == 0
-        if windows is None:
-            windows = window
-        elif window != windows:
-            raise NaceError("mixes reward windows (episode 0) with episodes", path, line, 4)
-        episodes.append(Episode(*values, reward))
-    return episodes
+        if windows.setdefault(key, window) != window:
+            raise NaceError("mixes reward windows (episode 0) with episodes", path, line,
+                            skip + 4)
+        rows.append((key, Episode(*values, reward)))
+    return Results(labels, rows)
 
 
 @dataclass(frozen=True)

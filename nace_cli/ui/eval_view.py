@@ -1,4 +1,5 @@
-"""How `nace eval` shows itself: the progress bar while the runs go, and the summary table."""
+"""How `nace eval` and `nace sweep` show themselves: the progress bar while the runs go, and
+the summary table."""
 
 from __future__ import annotations
 
@@ -6,10 +7,12 @@ from contextlib import contextmanager
 from typing import Callable, Iterator, Optional
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                           TimeElapsedColumn, TimeRemainingColumn)
 from rich.table import Table
 
 from nace_cli.study.evaluation import EvalSettings, Summary
+from nace_cli.study.sweep import CellSummary, Sweep
 
 
 @contextmanager
@@ -49,4 +52,72 @@ def eval_table(result: Summary, csv_path: Optional[str]) -> Table:
     table.add_row("wall time", f"{result.seconds:.1f} s")
     if csv_path:
         table.add_row("episodes written to", csv_path)
+    return table
+
+
+@contextmanager
+def sweep_progress(console: Console, sweep: Sweep, done: set[int],
+                   disable: bool) -> Iterator[tuple[Callable, Callable]]:
+    """A bar over every run's timesteps, with the runs and cells done and the time left;
+    gives ``on_progress(run, done)`` and ``on_finished(run, record)``. The runs in ``done``
+    count as done from the start."""
+    runs = sweep.runs()
+    cell_of = {run: index for run, index, _ in runs}
+    left_in_cell: dict[int, int] = {}
+    for run, index, _ in runs:
+        if run not in done:
+            left_in_cell[index] = left_in_cell.get(index, 0) + 1
+    with Progress(TextColumn("{task.description}"), BarColumn(),
+                  TextColumn("runs {task.fields[runs]}/%d" % len(runs)),
+                  TextColumn("cells {task.fields[cells]}/%d" % len(sweep.cells)),
+                  TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
+                  console=console, transient=True, disable=disable) as progress:
+        task = progress.add_task(sweep.path.name, total=len(runs) * sweep.timesteps,
+                                 runs=len(done), cells=len(sweep.cells) - len(left_in_cell),
+                                 completed=len(done) * sweep.timesteps)
+        timesteps = {run: sweep.timesteps if run in done else 0 for run, _, _ in runs}
+        ended = set(done)
+
+        def advance(run: int, timesteps_done: int) -> None:
+            timesteps[run] = timesteps_done
+            progress.update(task, completed=sum(timesteps.values()))
+
+        def finished(run: int, record) -> None:
+            timesteps[run] = sweep.timesteps
+            if run not in ended:
+                ended.add(run)
+                index = cell_of[run]
+                left_in_cell[index] -= 1
+                if not left_in_cell[index]:
+                    del left_in_cell[index]
+            progress.update(task, completed=sum(timesteps.values()), runs=len(ended),
+                            cells=len(sweep.cells) - len(left_in_cell))
+        yield advance, finished
+
+
+def sweep_table(sweep: Sweep, summaries: list[CellSummary], csv_path: str,
+                seconds: float) -> Table:
+    """One row per cell: its settings, the mean and spread of the runs' figures, runs."""
+    table = Table(title=f"{sweep.path.name}: {len(sweep.cells)} cells x {len(sweep.seeds)} "
+                        f"seeds x {sweep.timesteps} timesteps, {seconds:.1f} s; rows in "
+                        f"{csv_path}", title_justify="left")
+    table.add_column("target")
+    if sweep.variants:
+        table.add_column("variant")
+    for name in sweep.setting_names:
+        table.add_column(name, justify="right")
+    table.add_column("mean", justify="right")
+    table.add_column("std", justify="right")
+    table.add_column("runs", justify="right")
+    table.add_column("rules", justify="right")
+    failures = any(s.failed for s in summaries)
+    if failures:
+        table.add_column("failed", justify="right", style="red")
+    for summary in summaries:
+        row = summary.cell.labels()
+        row += ["" if summary.mean is None else f"{summary.mean:.3f}", f"{summary.std:.3f}",
+                str(summary.runs), "" if summary.rules is None else f"{summary.rules:.0f}"]
+        if failures:
+            row.append(f"{summary.failed}: {summary.error}" if summary.failed else "")
+        table.add_row(*row)
     return table
