@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from cli_errors import assert_one_line_error
+from processes import alive as _alive, children as _children
 from nace_cli.errors import NaceError
 from nace_cli.study.evaluation import (EvalSettings, Episode, evaluate, learning_curve, read_csv,
                                  run_figure, summarise)
@@ -501,37 +502,20 @@ def test_reward_windows_are_the_same_file_with_two_jobs(nace, tmp_path):
     assert [row["timestep"] for row in rows_of(tmp_path / "jobs1.csv")] == ["100", "150"] * 2
 
 
-def _children(pid: int) -> list[int]:
-    """Live processes whose parent is ``pid`` (from /proc; zombies count as ended)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        state, parent = stat.rsplit(")", 1)[1].split()[:2]
-        if int(parent) == pid and state != "Z":
-            found.append(int(entry.name))
-    return found
-
-
-def _alive(pid: int) -> bool:
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 @pytest.mark.parametrize("name, code", [("SIGINT", 130), ("SIGTERM", 143), ("SIGKILL", -9)])
-def test_the_workers_end_when_the_parent_alone_is_signalled(tmp_path, name, code):
+@pytest.mark.parametrize("command", ["eval", "sweep"])
+def test_the_workers_end_when_the_parent_alone_is_signalled(tmp_path, command, name, code):
     """A supervisor signals the first process alone, not its group: the workers still end."""
+    if command == "eval":
+        arguments = ["eval", "food-with-cat", "--runs", "4", "--jobs", "2", "--timesteps",
+                     "100000", "--json"]
+    else:
+        (tmp_path / "long.toml").write_text(
+            '[sweep]\ntargets = ["food-with-cat"]\nruns = 4\ntimesteps = 100000\n')
+        arguments = ["sweep", "long.toml", "--jobs", "2", "--json"]
     parent = subprocess.Popen(
-        [sys.executable, "-m", "nace_cli", "eval", "food-with-cat", "--runs", "4", "--jobs",
-         "2", "--timesteps", "100000", "--json"], cwd=tmp_path, stdout=subprocess.DEVNULL,
+        [sys.executable, "-m", "nace_cli", *arguments], cwd=tmp_path, stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE, start_new_session=True)
     try:
         deadline = time.monotonic() + 60

@@ -6,7 +6,7 @@ A spec is a TOML file::
     targets = ["food", "minigrid:MiniGrid-Empty-5x5-v0",
                { generate = "soccer", width = 24, height = 12, maps = [1, 2] }]
     seeds = [1, 2]              # or: runs = 10 (and seed = 1), as `nace eval` counts them
-    timesteps = 300
+    timesteps = 300             # a target can have its own: { target = NAME, timesteps = N }
 
     [grid]                      # every combination of these; a single value is fixed
     threshold = [0.5, 0.7]
@@ -72,6 +72,8 @@ class Cell:
     """The target as the spec names it (and as the CSV shows it)."""
     opens: str
     """What to open: the same, or a level file's path from the spec's folder."""
+    timesteps: int
+    """Environment timesteps per run."""
     variant: Optional[str]
     settings: tuple[tuple[str, Any], ...]
     """The grid's settings, in the spec's order."""
@@ -91,7 +93,6 @@ class Sweep:
     path: Path
     cells: tuple[Cell, ...]
     seeds: tuple[int, ...]
-    timesteps: int
     setting_names: tuple[str, ...]
     variants: bool
     digest: str
@@ -110,7 +111,12 @@ class Sweep:
                 for number, seed in enumerate(self.seeds)]
 
     def settings_of(self, cell: Cell, seed: int) -> EvalSettings:
-        return EvalSettings(cell.opens, self.timesteps, 1, seed, cell.config, cell.slippery)
+        return EvalSettings(cell.opens, cell.timesteps, 1, seed, cell.config, cell.slippery)
+
+    @property
+    def total_timesteps(self) -> int:
+        """The timesteps of all its runs together."""
+        return sum(cell.timesteps for cell in self.cells) * len(self.seeds)
 
 
 # --- the spec ---------------------------------------------------------------------------
@@ -149,16 +155,17 @@ class _Checker:
         self.path = path
         self.lines = text.splitlines()
 
-    def fail(self, message: str, table: str, key: Optional[str] = None,
+    def fail(self, message: str, table: Optional[str], key: Optional[str] = None,
              value: Optional[str] = None) -> SpecError:
-        where = f"[{table}]" if key is None else f"{table}.{key}"
+        where = f"[{table}]" if key is None else key if table is None else f"{table}.{key}"
         return SpecError(f"{where}: {message}", self.path, self.line_of(table, key, value))
 
-    def line_of(self, table: str, key: Optional[str], value: Optional[str] = None
+    def line_of(self, table: Optional[str], key: Optional[str], value: Optional[str] = None
                 ) -> Optional[int]:
-        """The line where ``key`` of ``[table]`` is set (or, given ``value``, the first line
-        from there that holds it quoted); the table's header without a key; None if it is
-        written in a way this does not follow (a dotted key, say)."""
+        """The line where ``key`` of ``[table]`` (of no table: None) is set (or, given
+        ``value``, the first line from there that holds it quoted); the table's header
+        without a key; None if it is written in a way this does not follow (a dotted key,
+        say)."""
         current, header, found = None, None, None
         key_pattern = None if key is None else re.compile(
             r"\s*(?:\"%s\"|'%s'|%s)\s*=" % ((re.escape(key),) * 3))
@@ -181,10 +188,13 @@ class _Checker:
         return found or header
 
     def sweep(self, spec: dict) -> Sweep:
-        unknown = sorted(set(spec) - {"sweep", "grid", "variants"})
-        if unknown:
-            raise self.fail("not a table of a sweep spec (its tables: sweep, grid, variants)",
-                            unknown[0])
+        for name, value in spec.items():
+            if not isinstance(value, dict):
+                raise self.fail("is outside any table: it belongs in [sweep], [grid] or "
+                                "[variants]", None, name)
+            if name not in ("sweep", "grid", "variants"):
+                raise self.fail("not a table of a sweep spec (its tables: sweep, grid, "
+                                "variants)", name)
         if "sweep" not in spec:
             raise SpecError("no [sweep] table (it names the targets, the seeds and the "
                             "timesteps)", self.path)
@@ -194,12 +204,12 @@ class _Checker:
             if key not in known:
                 raise self.fail(f"unknown key (keys: {', '.join(sorted(known))})", "sweep",
                                 key)
-        targets = self.targets(head)
-        seeds = self.seeds(head)
         timesteps = head.get("timesteps", 1000)
         if not _whole(timesteps) or timesteps < 1:
             raise self.fail(f"must be a whole number of at least 1, not {timesteps!r}",
                             "sweep", "timesteps")
+        targets = self.targets(head, timesteps)
+        seeds = self.seeds(head)
         grid = self.settings(self.table(spec, "grid") if "grid" in spec else {}, "grid",
                              listed=True)
         variants = None
@@ -221,55 +231,69 @@ class _Checker:
                                     name)
         cells = []
         names = tuple(grid)
-        for target, opens in targets:
+        for target, opens, own in targets:
             for variant, fixed in (variants or {None: {}}).items():
                 for values in itertools.product(*grid.values()):
                     chosen = dict(zip(names, values))
                     chosen.update(fixed)
-                    cells.append(self.cell(target, opens, variant, tuple(zip(names, values)),
-                                           chosen))
-        canonical = {"targets": [target for target, _ in targets], "seeds": list(seeds),
-                     "timesteps": timesteps, "grid": {k: list(v) for k, v in grid.items()},
+                    cells.append(self.cell(target, opens, own, variant,
+                                           tuple(zip(names, values)), chosen))
+        canonical = {"targets": [[target, own] for target, _, own in targets],
+                     "seeds": list(seeds), "grid": {k: list(v) for k, v in grid.items()},
                      "variants": variants}
         digest = hashlib.sha256(json.dumps(canonical, sort_keys=True).encode()).hexdigest()
-        return Sweep(self.path, tuple(cells), seeds, timesteps, names,
-                     variants is not None, digest[:16])
+        return Sweep(self.path, tuple(cells), seeds, names, variants is not None, digest[:16])
 
     def table(self, spec: dict, name: str) -> dict:
         if not isinstance(spec[name], dict):
             raise self.fail("must be a table", name)
         return spec[name]
 
-    def targets(self, head: dict) -> list[tuple[str, str]]:
+    def targets(self, head: dict, timesteps: int) -> list[tuple[str, str, int]]:
+        """Each target as (its name, what to open, its timesteps)."""
         given = head.get("targets")
         if given is None:
             raise self.fail("no targets: a list of levels, level files, minigrid:ENV_ID or "
                             "{ generate = KIND, ... } tables", "sweep")
         if not isinstance(given, list) or not given:
             raise self.fail("must be a list with at least one target", "sweep", "targets")
-        targets: list[tuple[str, str]] = []
+        targets: list[tuple[str, str, int]] = []
         for entry in given:
+            own = timesteps
             if isinstance(entry, dict):
-                named = self.generated(entry)
+                entry = dict(entry)
+                own = entry.pop("timesteps", timesteps)
+                if not _whole(own) or own < 1:
+                    raise self.fail(f"timesteps of a target must be a whole number of at "
+                                    f"least 1, not {own!r}", "sweep", "targets")
+                if "target" in entry:
+                    name = entry.pop("target")
+                    if entry or not isinstance(name, str) or not name.strip():
+                        raise self.fail("a target's table is { target = NAME, timesteps = N }"
+                                        f", not {entry!r}", "sweep", "targets")
+                    named = [name.strip()]
+                else:
+                    named = self.generated(entry)
             elif isinstance(entry, str) and entry.strip():
                 named = [entry.strip()]
             else:
-                raise self.fail(f"a target is a name or a {{ generate = KIND }} table, not "
-                                f"{entry!r}", "sweep", "targets")
+                raise self.fail(f"a target is a name, a {{ target = NAME, timesteps = N }} or "
+                                f"a {{ generate = KIND }} table, not {entry!r}", "sweep",
+                                "targets")
             for target in named:
                 opens = target
                 beside = self.path.parent / target
                 if not target.startswith(("minigrid:", GENERATE_PREFIX)) and beside.exists() \
                         and not Path(target).is_absolute():
                     opens = str(beside)  # a level file named from the spec's folder
-                if any(target == seen for seen, _ in targets):
+                if any(target == seen for seen, _, _ in targets):
                     raise self.fail(f"'{target}' is named twice", "sweep", "targets", target)
                 try:
                     check_target(EvalSettings(opens))
                 except NaceError as error:
                     raise self.fail(f"'{target}': {error}", "sweep", "targets",
                                     target) from None
-                targets.append((target, opens))
+                targets.append((target, opens, own))
         return targets
 
     def generated(self, entry: dict) -> list[str]:
@@ -341,14 +365,14 @@ class _Checker:
                 raise self.fail("names a value twice", table, key)
         return checked
 
-    def cell(self, target: str, opens: str, variant: Optional[str],
+    def cell(self, target: str, opens: str, timesteps: int, variant: Optional[str],
              shown: tuple, chosen: dict) -> Cell:
         agent = {name: value for name, value in chosen.items()
                  if name not in SPECIAL_SETTINGS}
         config = AgentConfig(**agent)
         if chosen.get("paper"):
             config = config.as_paper()
-        return Cell(target, opens, variant, shown, config, chosen.get("slippery"))
+        return Cell(target, opens, timesteps, variant, shown, config, chosen.get("slippery"))
 
 
 def _checked(name: str, value: Any) -> Any:
@@ -570,10 +594,11 @@ def summary_json(state: SweepState, seconds: float) -> dict:
         cell = summary.cell
         cells.append({
             "target": cell.target, **({"variant": cell.variant} if sweep.variants else {}),
+            "timesteps": cell.timesteps,
             "settings": {name: value for name, value in cell.settings},
             "mean": None if summary.mean is None else round(summary.mean, 4),
             "std": round(summary.std, 4), "runs": summary.runs, "failed": summary.failed,
             "rules": None if summary.rules is None else round(summary.rules, 1),
             "error": summary.error})
     return {"spec": str(sweep.path), "cells": cells, "seeds": list(sweep.seeds),
-            "timesteps": sweep.timesteps, "seconds": round(seconds, 2)}
+            "seconds": round(seconds, 2)}

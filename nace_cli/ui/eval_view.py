@@ -63,6 +63,7 @@ def sweep_progress(console: Console, sweep: Sweep, done: set[int],
     count as done from the start."""
     runs = sweep.runs()
     cell_of = {run: index for run, index, _ in runs}
+    budget = {run: sweep.cells[index].timesteps for run, index, _ in runs}
     left_in_cell: dict[int, int] = {}
     for run, index, _ in runs:
         if run not in done:
@@ -72,10 +73,10 @@ def sweep_progress(console: Console, sweep: Sweep, done: set[int],
                   TextColumn("cells {task.fields[cells]}/%d" % len(sweep.cells)),
                   TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
                   console=console, transient=True, disable=disable) as progress:
-        task = progress.add_task(sweep.path.name, total=len(runs) * sweep.timesteps,
-                                 runs=len(done), cells=len(sweep.cells) - len(left_in_cell),
-                                 completed=len(done) * sweep.timesteps)
-        timesteps = {run: sweep.timesteps if run in done else 0 for run, _, _ in runs}
+        timesteps = {run: budget[run] if run in done else 0 for run, _, _ in runs}
+        task = progress.add_task(sweep.path.name, total=sweep.total_timesteps, runs=len(done),
+                                 cells=len(sweep.cells) - len(left_in_cell),
+                                 completed=sum(timesteps.values()))
         ended = set(done)
 
         def advance(run: int, timesteps_done: int) -> None:
@@ -83,7 +84,7 @@ def sweep_progress(console: Console, sweep: Sweep, done: set[int],
             progress.update(task, completed=sum(timesteps.values()))
 
         def finished(run: int, record) -> None:
-            timesteps[run] = sweep.timesteps
+            timesteps[run] = budget[run]
             if run not in ended:
                 ended.add(run)
                 index = cell_of[run]
@@ -98,10 +99,14 @@ def sweep_progress(console: Console, sweep: Sweep, done: set[int],
 def sweep_table(sweep: Sweep, summaries: list[CellSummary], csv_path: str,
                 seconds: float) -> Table:
     """One row per cell: its settings, the mean and spread of the runs' figures, runs."""
+    budgets = {cell.timesteps for cell in sweep.cells}
+    each = f" x {budgets.pop()} timesteps" if len(budgets) == 1 else ""
     table = Table(title=f"{sweep.path.name}: {len(sweep.cells)} cells x {len(sweep.seeds)} "
-                        f"seeds x {sweep.timesteps} timesteps, {seconds:.1f} s; rows in "
-                        f"{csv_path}", title_justify="left")
+                        f"seeds{each}, {seconds:.1f} s; rows in {csv_path}",
+                  title_justify="left")
     table.add_column("target")
+    if not each:
+        table.add_column("timesteps", justify="right")
     if sweep.variants:
         table.add_column("variant")
     for name in sweep.setting_names:
@@ -115,6 +120,8 @@ def sweep_table(sweep: Sweep, summaries: list[CellSummary], csv_path: str,
         table.add_column("failed", justify="right", style="red")
     for summary in summaries:
         row = summary.cell.labels()
+        if not each:
+            row.insert(1, str(summary.cell.timesteps))
         row += ["" if summary.mean is None else f"{summary.mean:.3f}", f"{summary.std:.3f}",
                 str(summary.runs), "" if summary.rules is None else f"{summary.rules:.0f}"]
         if failures:
