@@ -38,6 +38,8 @@ app = typer.Typer(
     no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
 LEVEL_HELP = "A level file, or the name of a shipped level (see `nace levels`)."
+WIDE_OUTPUT = 200
+"""Columns of a table printed to a file or a pipe, where no terminal says how wide."""
 
 
 def reports_errors(command: Callable) -> Callable:
@@ -520,7 +522,10 @@ def sweep_command(
     if json_output:
         typer.echo(json.dumps(dict(summary_json(state, seconds), csv=str(out))))
     else:
-        Console().print(sweep_table(sweep, summarise(state), str(out), seconds))
+        shown = Console()
+        if not shown.is_terminal:  # a log or a file: whole target names, not cut to 80
+            shown = Console(width=WIDE_OUTPUT)
+        shown.print(sweep_table(sweep, summarise(state), str(out), seconds))
     failed = sum(1 for record in state.finished.values() if record.error is not None)
     if failed:
         typer.echo(f"nace: {failed} of {len(sweep.runs())} runs failed (the table gives the "

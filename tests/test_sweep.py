@@ -140,6 +140,15 @@ def test_a_changed_spec_is_refused_under_an_existing_output_unless_restart(nace,
     write(spec, '[sweep]\ntargets = ["food"]\nseeds = [1, 2]\ntimesteps = 50\n')
     assert_one_line_error(nace("sweep", "s.toml", "--out", "r.csv"), "r.csv",
                           "another spec", "--restart")
+    # the order numbers the runs: the same runs in another order are another spec
+    grid = '[sweep]\ntargets = ["food"]\nseeds = [1]\ntimesteps = 50\n[grid]\n'
+    write(spec, grid + 'horizon = [5, 9]\nthreshold = [0.5, 0.6]\n')
+    assert nace("sweep", "s.toml", "--out", "g.csv").exit_code == 0
+    write(spec, grid + 'threshold = [0.5, 0.6]\nhorizon = [5, 9]\n')
+    assert_one_line_error(nace("sweep", "s.toml", "--out", "g.csv"), "another spec")
+    write(spec, grid + 'horizon = [5, 9]\nthreshold = [0.6, 0.5]\n')
+    assert_one_line_error(nace("sweep", "s.toml", "--out", "g.csv"), "another spec")
+    write(spec, '[sweep]\ntargets = ["food"]\nseeds = [1, 2]\ntimesteps = 50\n')
     result = nace("sweep", "s.toml", "--out", "r.csv", "--restart", "--json")
     assert result.exit_code == 0, result.output
     assert {row["seed"] for row in rows_of(tmp_path / "r.csv")} == {"1", "2"}
@@ -354,3 +363,16 @@ def test_the_pooled_curve_counts_every_run_of_the_pooled_cells(tmp_path):
     groups = read_results(tmp_path / "s.csv").groups(["horizon"])
     point, = learning_curve(groups[(("horizon", "2"),)], 100)
     assert (point.runs, point.mean) == (2, 3.0)  # runs 1 of a and of b, kept apart
+
+
+def test_the_shipped_specs_are_sound():
+    folder = Path(__file__).resolve().parent.parent / "benchmarks" / "sweeps"
+    specs = sorted(folder.glob("*.toml"))
+    assert {p.stem for p in specs} >= {"ablations", "noise", "horizon"}
+    for path in specs:
+        sweep = load_spec(path)
+        assert len(sweep.cells) >= 4 and len(sweep.seeds) == 10, path
+    ablations = load_spec(folder / "ablations.toml")
+    switched = {cell.variant: cell.config for cell in ablations.cells}
+    assert not switched["no-attentional-bias"].attentional_bias
+    assert switched["default"].attentional_bias and switched["default"].state_tracking

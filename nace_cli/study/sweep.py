@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import itertools
 import json
 import re
@@ -238,9 +239,10 @@ class _Checker:
                     chosen.update(fixed)
                     cells.append(self.cell(target, opens, own, variant,
                                            tuple(zip(names, values)), chosen))
+        # in the order that numbers the runs: a new order is a new spec
         canonical = {"targets": [[target, own] for target, _, own in targets],
-                     "seeds": list(seeds), "grid": {k: list(v) for k, v in grid.items()},
-                     "variants": variants}
+                     "seeds": list(seeds), "grid": [[k, list(v)] for k, v in grid.items()],
+                     "variants": None if variants is None else list(variants.items())}
         digest = hashlib.sha256(json.dumps(canonical, sort_keys=True).encode()).hexdigest()
         return Sweep(self.path, tuple(cells), seeds, names, variants is not None, digest[:16])
 
@@ -441,6 +443,9 @@ class SweepState:
 
     sweep: Sweep
     finished: dict[int, RunRecord] = field(default_factory=dict)
+    rendered: dict[int, tuple[str, str]] = field(default_factory=dict, repr=False)
+    """Each finished run's JSON and CSV lines, made once: a sweep writes both files again each
+    time a run ends."""
 
     def done(self) -> set[int]:
         return {run for run, record in self.finished.items() if record.error is None}
@@ -498,26 +503,36 @@ def _is_result_csv(path: Path) -> bool:
 def save(state: SweepState, out: Path) -> None:
     """The state, then the CSV, each written atomically."""
     sweep = state.sweep
-    data = {"format": STATE_FORMAT, "spec": str(sweep.path), "digest": sweep.digest,
-            "runs": {str(run): record.to_json()
-                     for run, record in sorted(state.finished.items())}}
-    write_atomic(state_path(out), lambda stream: json.dump(data, stream))
+    head = json.dumps({"format": STATE_FORMAT, "spec": str(sweep.path),
+                       "digest": sweep.digest})
+    runs = ", ".join(f'"{run}": {_rendered(state, run)[0]}' for run in sorted(state.finished))
+    text = head[:-1] + ', "runs": {' + runs + "}}"
+    write_atomic(state_path(out), lambda stream: stream.write(text))
     write_atomic(Path(out), lambda stream: _write_rows(state, stream))
 
 
+def _rendered(state: SweepState, run: int) -> tuple[str, str]:
+    """The run's record as JSON, and its CSV lines."""
+    if run not in state.rendered:
+        sweep, record = state.sweep, state.finished[run]
+        index, place = divmod(run, len(sweep.seeds))  # as Sweep.runs numbers them
+        seed, number = sweep.seeds[place], place + 1
+        lines = io.StringIO()
+        if record.error is None:
+            labels = sweep.cells[index].labels()
+            csv.writer(lines, lineterminator="\n").writerows(
+                labels + [number, seed, timestep, episode, length, repr(round(reward, 6))]
+                for timestep, episode, length, reward in record.rows)
+        state.rendered[run] = json.dumps(record.to_json()), lines.getvalue()
+    return state.rendered[run]
+
+
 def _write_rows(state: SweepState, stream) -> None:
-    sweep = state.sweep
     writer = csv.writer(stream, lineterminator="\n")
-    writer.writerow(sweep.columns)
-    for run, index, seed in sweep.runs():
-        record = state.finished.get(run)
-        if record is None or record.error is not None:
-            continue
-        labels = sweep.cells[index].labels()
-        number = sweep.seeds.index(seed) + 1
-        for timestep, episode, length, reward in record.rows:
-            writer.writerow(labels + [number, seed, timestep, episode, length,
-                                      repr(round(reward, 6))])
+    writer.writerow(state.sweep.columns)
+    for run, _, _ in state.sweep.runs():
+        if run in state.finished:
+            stream.write(_rendered(state, run)[1])
 
 
 def run_sweep(state: SweepState, out: Path, jobs: int = 1, backend: str = "local",
@@ -536,6 +551,7 @@ def run_sweep(state: SweepState, out: Path, jobs: int = 1, backend: str = "local
         if error is not None:
             record = RunRecord(error=f"{type(error).__name__}: {error}")
         state.finished[run] = record
+        state.rendered.pop(run, None)
         save(state, out)
         if on_finished is not None:
             on_finished(run, record)
