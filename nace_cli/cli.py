@@ -507,6 +507,7 @@ def sweep_command(
         from nace_cli.study.ray_backend import require_ray
         require_ray()
     console = Console(stderr=True)
+    todo = len(sweep.runs()) - len(state.done())
     started = time.perf_counter()
     try:
         with sweep_progress(console, sweep, state.done(),
@@ -520,12 +521,12 @@ def sweep_command(
         raise typer.Exit(130) from None
     seconds = time.perf_counter() - started
     if json_output:
-        typer.echo(json.dumps(dict(summary_json(state, seconds), csv=str(out))))
+        typer.echo(json.dumps(dict(summary_json(state, seconds), ran=todo, csv=str(out))))
     else:
         shown = Console()
         if not shown.is_terminal:  # a log or a file: whole target names, not cut to 80
             shown = Console(width=WIDE_OUTPUT)
-        shown.print(sweep_table(sweep, summarise(state), str(out), seconds))
+        shown.print(sweep_table(sweep, summarise(state), str(out), todo, seconds))
     failed = sum(1 for record in state.finished.values() if record.error is not None)
     if failed:
         typer.echo(f"nace: {failed} of {len(sweep.runs())} runs failed (the table gives the "

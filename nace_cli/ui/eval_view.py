@@ -6,10 +6,11 @@ from __future__ import annotations
 from contextlib import contextmanager
 from typing import Callable, Iterator, Optional
 
-from rich.console import Console
+from rich.console import Console, Group
 from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                            TimeElapsedColumn, TimeRemainingColumn)
 from rich.table import Table
+from rich.text import Text
 
 from nace_cli.study.evaluation import EvalSettings, Summary
 from nace_cli.study.sweep import CellSummary, Sweep
@@ -97,13 +98,15 @@ def sweep_progress(console: Console, sweep: Sweep, done: set[int],
 
 
 def sweep_table(sweep: Sweep, summaries: list[CellSummary], csv_path: str,
-                seconds: float) -> Table:
-    """One row per cell: its settings, the mean and spread of the runs' figures, runs."""
+                ran: int, seconds: float) -> Group:
+    """One row per cell: its settings, the mean and spread of the runs' figures, runs; under
+    a title that says how many runs were run this time (``ran``), in ``seconds``."""
     budgets = {cell.timesteps for cell in sweep.cells}
     each = f" x {budgets.pop()} timesteps" if len(budgets) == 1 else ""
-    table = Table(title=f"{sweep.path.name}: {len(sweep.cells)} cells x {len(sweep.seeds)} "
-                        f"seeds{each}, {seconds:.1f} s; rows in {csv_path}",
-                  title_justify="left")
+    title = Text(f"{sweep.path.name}: {len(sweep.cells)} cells x {len(sweep.seeds)} seeds"
+                 f"{each}; {ran} runs run now, in {seconds:.1f} s; rows in {csv_path}",
+                 style="italic")
+    table = Table()
     table.add_column("target")
     if not each:
         table.add_column("timesteps", justify="right")
@@ -127,4 +130,4 @@ def sweep_table(sweep: Sweep, summaries: list[CellSummary], csv_path: str,
         if failures:
             row.append(f"{summary.failed}: {summary.error}" if summary.failed else "")
         table.add_row(*row)
-    return table
+    return Group(title, table)
