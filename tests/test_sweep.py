@@ -376,3 +376,53 @@ def test_the_shipped_specs_are_sound():
     switched = {cell.variant: cell.config for cell in ablations.cells}
     assert not switched["no-attentional-bias"].attentional_bias
     assert switched["default"].attentional_bias and switched["default"].state_tracking
+
+
+def _ray_processes() -> set[int]:
+    """Processes of a Ray: its workers and its own servers (from /proc)."""
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                command = (entry / "cmdline").read_bytes().replace(b"\0", b" ")
+            except OSError:
+                continue
+            if command.startswith((b"ray::", b"/")) and (b"ray::" in command
+                                                         or b"raylet" in command
+                                                         or b"gcs_server" in command):
+                found.add(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_sigterm_stops_a_sweep_on_its_own_ray_and_that_ray(tmp_path):
+    pytest.importorskip("ray")
+    from processes import alive
+    write(tmp_path / "long.toml", '[sweep]\ntargets = ["food-with-cat"]\nruns = 4\n'
+                                  'timesteps = 100000\n')
+    before = _ray_processes()
+    parent = subprocess.Popen([sys.executable, "-m", "nace_cli", "sweep", "long.toml",
+                               "--backend", "ray", "--jobs", "2"], cwd=tmp_path,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              start_new_session=True)
+    try:
+        deadline = time.monotonic() + 90
+        started = set()
+        while time.monotonic() < deadline and len(started) < 2:
+            started = {pid for pid in _ray_processes() - before
+                       if b"_call" in Path(f"/proc/{pid}/cmdline").read_bytes()}
+            time.sleep(0.2)
+        assert len(started) >= 2, "the sweep's Ray never started its runs"
+        ray = _ray_processes() - before
+        os.kill(parent.pid, signal.SIGTERM)
+        assert parent.wait(timeout=60) == 143
+        assert "terminated" in parent.stderr.read().decode()
+        deadline = time.monotonic() + 30
+        while any(alive(pid) for pid in ray) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not [pid for pid in ray if alive(pid)]
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        parent.wait()
+        parent.stderr.close()

@@ -73,10 +73,6 @@ def _end_with(parent: int) -> None:
     os._exit(1)
 
 
-def _raise_terminated(signum, frame) -> None:
-    raise Terminated()
-
-
 def _call_in_worker(key: Hashable, function: Callable, args: tuple) -> Any:
     progress = _progress_queue
     return function(*args, report=lambda done: progress.put((key, done)))
@@ -134,21 +130,39 @@ def run_tasks(tasks: Iterable[Task], jobs: int, on_finished: Finished,
     pool.shutdown()
 
 
+class Signals:
+    """The stopping signals that reached this process while :func:`signals_stop` was on."""
+
+    def __init__(self) -> None:
+        self.received: list[int] = []
+
+    def terminated(self) -> bool:
+        return signal.SIGTERM in self.received
+
+
 @contextmanager
-def signals_stop() -> Iterator[None]:
+def signals_stop() -> Iterator[Signals]:
     """While inside, SIGTERM raises :class:`Terminated` and SIGINT ``KeyboardInterrupt`` in
-    this process (in its main thread), whatever they did before.
+    this process (in its main thread), whatever they did before; what it gives records them,
+    for a library that turns the exception into another on its way out.
 
     A supervisor or a job scheduler stops a job by signalling its first process alone; so
     both must stop the workers too, SIGINT even where a shell that started this in the
     background made it ignore SIGINT. (Were this process killed outright, each worker sees
     its parent gone and ends.)"""
+    seen = Signals()
+
+    def stop(signum, frame) -> None:
+        seen.received.append(signum)
+        if signum == signal.SIGTERM:
+            raise Terminated()
+        raise KeyboardInterrupt()
     handlers = {}
     if threading.current_thread() is threading.main_thread():
-        handlers[signal.SIGTERM] = signal.signal(signal.SIGTERM, _raise_terminated)
-        handlers[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)
+        for number in (signal.SIGTERM, signal.SIGINT):
+            handlers[number] = signal.signal(number, stop)
     try:
-        yield
+        yield seen
     finally:
         for number, handler in handlers.items():
             signal.signal(number, handler)

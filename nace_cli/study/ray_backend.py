@@ -12,7 +12,7 @@ import os
 from typing import Optional
 
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.study.pool import Finished, Task, signals_stop
+from nace_cli.study.pool import Finished, Task, Terminated, signals_stop
 
 WAIT_SECONDS = 0.5
 """Longest wait for a task to end before looking again (Ctrl-C is heard in between)."""
@@ -56,8 +56,9 @@ def run_tasks_on_ray(tasks: list[Task], jobs: int, on_finished: Finished,
         raise NaceError(f"cannot start or reach Ray"
                         f"{'' if address is None else ' at ' + address}: {error}") from None
     pending: dict = {}
+    seen = None
     try:
-        with signals_stop():
+        with signals_stop() as seen:
             remote = ray.remote(num_cpus=1, max_retries=0)(_call)
             pending.update({remote.remote(task.function, task.args): task.key
                             for task in tasks})
@@ -75,9 +76,11 @@ def run_tasks_on_ray(tasks: list[Task], jobs: int, on_finished: Finished,
                         on_finished(key, None, failure)
                     else:
                         on_finished(key, result, None)
-    except BaseException:
+    except BaseException as stopped:
         for ref in pending:
             ray.cancel(ref, force=True)
+        if seen is not None and seen.terminated() and not isinstance(stopped, Terminated):
+            raise Terminated() from stopped  # Ray turns it into a KeyboardInterrupt of its own
         raise
     finally:
         if started_here:
