@@ -103,7 +103,11 @@ timesteps = 200
         killed.wait(timeout=30)
         kept = json.loads(state.read_text())["runs"]
         assert 1 <= len(kept) < 6
-        assert len(rows_of(tmp_path / "killed.csv")) >= 2  # the finished runs' rows
+        # the CSV is written before the state: it has at least the finished runs' rows
+        assert {(r["target"], r["seed"]) for r in rows_of(tmp_path / "killed.csv")} >= {
+            (target, str(seed)) for run in kept
+            for target, seed in [(("food", "electric-fences")[int(run) // 3],
+                                  int(run) % 3 + 1)]}
     finally:
         for process in (whole, killed):
             if process.poll() is None and process is killed:

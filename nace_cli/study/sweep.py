@@ -501,14 +501,15 @@ def _is_result_csv(path: Path) -> bool:
 
 
 def save(state: SweepState, out: Path) -> None:
-    """The state, then the CSV, each written atomically."""
+    """The CSV, then the state, each written atomically: stopped between the two, the CSV
+    holds a run that the state does not, which the next sweep runs again and writes over."""
     sweep = state.sweep
     head = json.dumps({"format": STATE_FORMAT, "spec": str(sweep.path),
                        "digest": sweep.digest})
     runs = ", ".join(f'"{run}": {_rendered(state, run)[0]}' for run in sorted(state.finished))
     text = head[:-1] + ', "runs": {' + runs + "}}"
-    write_atomic(state_path(out), lambda stream: stream.write(text))
     write_atomic(Path(out), lambda stream: _write_rows(state, stream))
+    write_atomic(state_path(out), lambda stream: stream.write(text))
 
 
 def _rendered(state: SweepState, run: int) -> tuple[str, str]:
