@@ -534,6 +534,71 @@ def sweep_command(
         raise typer.Exit(1)
 
 
+@app.command("baseline")
+@reports_errors
+def baseline_command(
+    algorithm: str = typer.Argument(..., help="ppo, a2c, dqn (Stable-Baselines3) or trpo "
+                                              "(sb3-contrib)."),
+    target: str = typer.Argument(..., help=TARGET_HELP),
+    timesteps: int = typer.Option(100_000, min=1, help="Environment timesteps per run, "
+                                                       "training included."),
+    runs: int = typer.Option(1, min=1, help="Independent runs, each a new model."),
+    seed: int = typer.Option(1, min=0, help="Seed of the first run; run k uses SEED + k - 1."),
+    jobs: int = typer.Option(1, min=1, help="Runs at a time, in separate processes."),
+    out: Optional[Path] = typer.Option(
+        None, help="Write one CSV row per finished episode here, as `nace eval --out` does."),
+    json_output: bool = typer.Option(False, "--json",
+                                     help="Print exactly one JSON object: the summary."),
+) -> None:
+    """Train a deep-RL baseline on a target with the paper's hyperparameters and network, and
+    measure it as `nace eval` measures the agent (needs the baselines extra).
+
+    Every episode that ends within a run's budget is recorded while the model trains, so that
+    `nace plot nace.csv ppo.csv` puts the two learning curves side by side. Ctrl-C writes the
+    runs that had finished.
+    """
+    import time
+
+    from rich.console import Console
+
+    from nace_cli.study.baselines import BaselineSettings, check, train
+    from nace_cli.study.evaluation import EvalSettings, check_csv_output, summarise, write_csv
+    from nace_cli.study.pool import Terminated
+    from nace_cli.ui.eval_view import eval_table, progress_bar
+
+    settings = BaselineSettings(algorithm.lower(), target, timesteps, runs, seed)
+    check(settings)
+    if out is not None:
+        check_csv_output(out)
+    shown = EvalSettings(f"{settings.algorithm} on {target}", timesteps, runs, seed)
+    console = Console(stderr=True)
+    finished = []
+    started = time.perf_counter()
+    try:
+        with progress_bar(console, shown,
+                          disable=json_output or not console.is_terminal) as advance:
+            train(settings, jobs, advance, finished.append)
+    except KeyboardInterrupt as stop:
+        code = 143 if isinstance(stop, Terminated) else 130
+        finished.sort(key=lambda outcome: outcome.run)
+        if out is not None and finished:
+            write_csv(finished, out)
+            typer.echo(f"nace: stopped; the {len(finished)} finished runs are in {out}",
+                       err=True)
+        else:
+            typer.echo("nace: stopped; no run had finished, nothing written", err=True)
+        raise typer.Exit(code) from None
+    finished.sort(key=lambda outcome: outcome.run)
+    summary = summarise(shown, finished, time.perf_counter() - started)
+    if out is not None:
+        write_csv(finished, out)
+    if json_output:
+        typer.echo(json.dumps(dict(summary.to_json(), algorithm=settings.algorithm,
+                                   csv=None if out is None else str(out))))
+    else:
+        Console().print(eval_table(summary, None if out is None else str(out)))
+
+
 @app.command("plot")
 @reports_errors
 def plot_command(

@@ -32,6 +32,17 @@ def check_image_output(path: Path) -> None:
     check_output(path)
 
 
+LOG_RATIO = 10
+"""Curves whose budgets differ this many times or more are drawn on a log timestep axis."""
+
+
+def log_timesteps(curves: dict[str, list[CurvePoint]]) -> bool:
+    """Whether the longest curve runs ``LOG_RATIO`` times as far as the shortest, as a
+    baseline's 100,000 timesteps beside NACE's 1,000 do."""
+    ends = [points[-1].timestep for points in curves.values() if points]
+    return len(ends) > 1 and max(ends) >= LOG_RATIO * min(ends)
+
+
 def save_image(curves: dict[str, list[CurvePoint]], path: Path, title: str = "") -> None:
     """Mean reward per bucket, one line per curve, its spread shaded; the format is the
     suffix's. Drawn on a figure of its own (no pyplot, no global backend) and written
@@ -51,7 +62,11 @@ def save_image(curves: dict[str, list[CurvePoint]], path: Path, title: str = "")
         line, = axes.plot(xs, [p.mean for p in points], marker=".", label=label)
         axes.fill_between(xs, [p.low for p in points], [p.high for p in points],
                           color=line.get_color(), alpha=0.2, linewidth=0)
-    axes.set_xlabel("timesteps")
+    if log_timesteps(curves):
+        axes.set_xscale("log")
+        axes.set_xlabel("timesteps (log scale: the budgets differ by orders of magnitude)")
+    else:
+        axes.set_xlabel("timesteps")
     axes.set_ylabel(Y_LABEL)
     axes.grid(alpha=0.3)
     if curves:

@@ -7,7 +7,7 @@ from contextlib import contextmanager
 from typing import Callable, Iterator, Optional
 
 from rich.console import Console, Group
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn,
                            TimeElapsedColumn, TimeRemainingColumn)
 from rich.table import Table
 from rich.text import Text
@@ -16,13 +16,21 @@ from nace_cli.study.evaluation import EvalSettings, Summary
 from nace_cli.study.sweep import CellSummary, Sweep
 
 
+class RateColumn(ProgressColumn):
+    """Timesteps per second, over the last half minute."""
+
+    def render(self, task) -> Text:
+        speed = task.speed
+        return Text("" if speed is None else f"{speed:,.0f} timesteps/s")
+
+
 @contextmanager
 def progress_bar(console: Console, settings: EvalSettings,
                  disable: bool) -> Iterator[Callable[[int, int], None]]:
     """A bar over every run's timesteps; gives the ``on_progress(run, done)`` that moves it.
     Disabled, it draws nothing at all."""
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TextColumn("runs {task.fields[runs]}/%d" % settings.runs),
+                  TextColumn("runs {task.fields[runs]}/%d" % settings.runs), RateColumn(),
                   TimeElapsedColumn(), console=console, transient=True,
                   disable=disable) as progress:
         task = progress.add_task(settings.target, total=settings.runs * settings.timesteps,
