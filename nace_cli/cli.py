@@ -563,7 +563,7 @@ def baseline_command(
 
     from nace_cli.study.baselines import BaselineSettings, check, train
     from nace_cli.study.evaluation import EvalSettings, check_csv_output, summarise, write_csv
-    from nace_cli.study.pool import Terminated
+    from nace_cli.study.pool import Terminated, signals_stop
     from nace_cli.ui.eval_view import eval_table, progress_bar
 
     settings = BaselineSettings(algorithm.lower(), target, timesteps, runs, seed)
@@ -575,8 +575,8 @@ def baseline_command(
     finished = []
     started = time.perf_counter()
     try:
-        with progress_bar(console, shown,
-                          disable=json_output or not console.is_terminal) as advance:
+        with signals_stop(), progress_bar(console, shown, disable=json_output
+                                          or not console.is_terminal) as advance:
             train(settings, jobs, advance, finished.append)
     except KeyboardInterrupt as stop:
         code = 143 if isinstance(stop, Terminated) else 130

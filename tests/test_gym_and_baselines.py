@@ -136,3 +136,20 @@ def test_a_log_timestep_axis_where_the_budgets_differ_tenfold():
         return [CurvePoint(end, 0.5, 0.4, 0.6, 3)]
     assert log_timesteps({"nace": curve(1000), "ppo": curve(100_000)})
     assert not log_timesteps({"nace": curve(1000), "other": curve(2000)})
+
+
+def test_stopped_a_baseline_writes_the_runs_that_had_finished(nace, tmp_path, monkeypatch):
+    pytest.importorskip("stable_baselines3")
+    from nace_cli.study import baselines
+    real = baselines.train_run
+
+    def second_run_interrupted(settings, run, report):
+        if run == 2:
+            raise KeyboardInterrupt
+        return real(settings, run, report)
+    monkeypatch.setattr(baselines, "train_run", second_run_interrupted)
+    result = nace("baseline", "a2c", "food", "--timesteps", "200", "--runs", "3", "--out",
+                  "a2c.csv")
+    assert result.exit_code == 130
+    assert "the 1 finished runs are in a2c.csv" in result.stderr
+    assert {row["run"] for row in rows_of(tmp_path / "a2c.csv")} == {"1"}
