@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.study.evaluation import REWARD_WINDOW, Episode, RunOutcome
+from nace_cli.study.evaluation import Recording, RunOutcome
 from nace_cli.targets import is_minigrid, MINIGRID_PREFIX
 
 ALGORITHMS = ("ppo", "a2c", "dqn", "trpo")
@@ -158,43 +158,19 @@ def _extractor():
     return PaperNetwork
 
 
-def _recorder(budget: int, run: int, seed: int, outcome: RunOutcome,
-              report: Callable[[int], None]):
-    """A callback that records the episodes of the first ``budget`` timesteps."""
+def _recorder(budget: int, recording: Recording, report: Callable[[int], None]):
+    """A callback that records the first ``budget`` timesteps of training, and then ends it."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Recorder(BaseCallback):
-        def __init__(self) -> None:
-            super().__init__()
-            self.done = self.length = 0
-            self.reward = 0.0
-            self.windows: dict[int, float] = {}
-
         def _on_step(self) -> bool:
-            rewards, dones = self.locals["rewards"], self.locals["dones"]
-            infos = self.locals.get("infos", [{}])
-            if self.done >= budget:
+            if recording.done >= budget:
                 return False
-            self.done += 1
-            self.length += 1
-            gained = float(rewards[0])
-            self.reward += gained
-            if gained > 0 and outcome.first_success is None:
-                outcome.first_success = self.done
-            if self.done > budget / 2:
-                outcome.late_reward += gained
-            if not outcome.episodic:
-                window = (self.done - 1) // REWARD_WINDOW
-                self.windows[window] = self.windows.get(window, 0.0) + gained
-            elif dones[0]:
-                outcome.episodes.append(Episode(run, seed, self.done,
-                                                len(outcome.episodes) + 1, self.length,
-                                                round(self.reward, 6)))
-                self.length, self.reward = 0, 0.0
-            del infos
-            if self.done % 256 == 0 or self.done == budget:
-                report(self.done)
-            return self.done < budget
+            rewards, dones = self.locals["rewards"], self.locals["dones"]  # of its one env
+            recording.add(1, float(rewards[0]), bool(dones[0]))
+            if recording.done % 256 == 0 or recording.done == budget:
+                report(recording.done)
+            return recording.done < budget
     return Recorder()
 
 
@@ -215,16 +191,11 @@ def train_run(settings: BaselineSettings, run: int,
     env.reset(seed=seed)
     model = algorithm("CnnPolicy", env, seed=seed, policy_kwargs=policy_kwargs, verbose=0,
                       device="cpu", **options)
-    recorder = _recorder(settings.timesteps, run, seed, outcome, report)
-    model.learn(total_timesteps=settings.timesteps, callback=recorder)
-    if not episodic:
-        budget = settings.timesteps
-        for window in range((budget - 1) // REWARD_WINDOW + 1):
-            end = min(budget, (window + 1) * REWARD_WINDOW)
-            outcome.episodes.append(Episode(run, seed, end, 0, end - window * REWARD_WINDOW,
-                                            round(recorder.windows.get(window, 0.0), 6)))
-    outcome.late_reward = round(outcome.late_reward, 6)
-    outcome.agent_steps = recorder.done
+    recording = Recording(outcome)
+    model.learn(total_timesteps=settings.timesteps,
+                callback=_recorder(settings.timesteps, recording, report))
+    recording.close()
+    outcome.agent_steps = recording.done
     outcome.seconds = time.perf_counter() - started
     env.close()
     return outcome

@@ -139,6 +139,53 @@ def check_target(settings: EvalSettings) -> Target:
     return open_target(settings.target, settings.slippery)
 
 
+class Recording:
+    """A run's timesteps as an evaluation records them, into its :class:`RunOutcome`: each
+    episode that ends (or, where episodes never end, each window of :data:`REWARD_WINDOW`
+    timesteps), the first success and the reward of the second half. Whatever produced the
+    timesteps, the agent or a baseline, its CSV rows mean the same."""
+
+    def __init__(self, outcome: RunOutcome) -> None:
+        self.outcome = outcome
+        self.done = 0
+        """Timesteps of the budget used so far."""
+        self.length = 0
+        self.reward = 0.0
+        self.windows: dict[int, float] = {}
+
+    def add(self, timesteps: int, gained: float, episode_end: bool) -> None:
+        """A step of ``timesteps`` timesteps that gained ``gained`` (and maybe ended its
+        episode)."""
+        outcome = self.outcome
+        self.done += timesteps
+        self.length += timesteps
+        if gained > 0 and outcome.first_success is None:
+            outcome.first_success = self.done
+        self.reward += gained
+        if self.done > outcome.timesteps / 2:
+            outcome.late_reward += gained
+        if not outcome.episodic:
+            window = (self.done - 1) // REWARD_WINDOW
+            self.windows[window] = self.windows.get(window, 0.0) + gained
+        elif episode_end:
+            outcome.episodes.append(Episode(outcome.run, outcome.seed, self.done,
+                                            len(outcome.episodes) + 1, self.length,
+                                            round(self.reward, 6)))
+            self.length, self.reward = 0, 0.0
+
+    def close(self) -> RunOutcome:
+        """The outcome, with the windows of a run whose episodes never end written out."""
+        outcome, budget = self.outcome, self.outcome.timesteps
+        if not outcome.episodic:
+            for window in range((budget - 1) // REWARD_WINDOW + 1):
+                end = min(budget, (window + 1) * REWARD_WINDOW)
+                outcome.episodes.append(Episode(outcome.run, outcome.seed, end, 0,
+                                                end - window * REWARD_WINDOW,
+                                                round(self.windows.get(window, 0.0), 6)))
+        outcome.late_reward = round(outcome.late_reward, 6)
+        return outcome
+
+
 def evaluate_run(settings: EvalSettings, run: int,
                  on_progress: Optional[Callable[[int], None]] = None) -> RunOutcome:
     """One run from no knowledge; ``on_progress`` hears the timesteps done so far."""
@@ -147,40 +194,23 @@ def evaluate_run(settings: EvalSettings, run: int,
     target = check_target(settings)
     stepper = AgentRun(target.env, new_agent(target, settings.config, seed), seed)
     outcome = RunOutcome(run, seed, settings.timesteps, episodic=target.episodic)
+    recording = Recording(outcome)
     budget = settings.timesteps
-    windows: dict[int, float] = {}
-    done = length = reported = 0
-    reward = 0.0
-    while done < budget:
+    reported = 0
+    while recording.done < budget:
         step = stepper.step().outcome
         outcome.agent_steps += 1
-        if done + step.timesteps > budget:  # the action overran the budget: it counts for
-            done = budget                   # nothing, and ends the run
+        if recording.done + step.timesteps > budget:  # the action overran the budget: it
+            recording.done = budget                   # counts for nothing, and ends the run
         else:
-            done += step.timesteps
-            length += step.timesteps
-            gained = step.payoff if step.payoff is not None else step.reward
-            if gained > 0 and outcome.first_success is None:
-                outcome.first_success = done
-            reward += gained
-            if done > budget / 2:
-                outcome.late_reward += gained
-            if not target.episodic:
-                window = (done - 1) // REWARD_WINDOW
-                windows[window] = windows.get(window, 0.0) + gained
-            elif step.episode_end:
-                outcome.episodes.append(Episode(run, seed, done, len(outcome.episodes) + 1,
-                                                length, round(reward, 6)))
-                length, reward = 0, 0.0
+            recording.add(step.timesteps,
+                          step.payoff if step.payoff is not None else step.reward,
+                          step.episode_end)
+        done = recording.done
         if on_progress is not None and (done - reported >= PROGRESS_EVERY or done >= budget):
             on_progress(done)
             reported = done
-    if not target.episodic:
-        for window in range((budget - 1) // REWARD_WINDOW + 1):
-            end = min(budget, (window + 1) * REWARD_WINDOW)
-            outcome.episodes.append(Episode(run, seed, end, 0, end - window * REWARD_WINDOW,
-                                            round(windows.get(window, 0.0), 6)))
-    outcome.late_reward = round(outcome.late_reward, 6)
+    recording.close()
     outcome.rules = len(stepper.agent.knowledge.rules)
     outcome.seconds = time.perf_counter() - started
     return outcome
