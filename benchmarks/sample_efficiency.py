@@ -29,10 +29,12 @@ import statistics
 import sys
 import time
 from collections import deque
+from pathlib import Path
+from typing import Optional
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.study.baselines import BaselineSettings, train
-from nace_cli.study.evaluation import EvalSettings, evaluate, learning_curve
+from nace_cli.study.evaluation import EvalSettings, evaluate, learning_curve, write_csv
 from nace_cli.targets import MINIGRID_PREFIX, is_minigrid
 
 TARGETS = ["minigrid:MiniGrid-Empty-8x8-v0", "minigrid:MiniGrid-DoorKey-6x6-v0",
@@ -93,6 +95,12 @@ def reached(outcomes, bucket: int, goal: float, hold: int):
     return None
 
 
+def keep(folder: Optional[Path], target: str, learner: str, budget: int, outcomes) -> None:
+    if folder is not None:
+        name = target.replace(MINIGRID_PREFIX, "").replace("MiniGrid-", "").replace("-v0", "")
+        write_csv(outcomes, folder / f"{name}-{learner}-{budget}.csv")
+
+
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", nargs="+", default=TARGETS)
@@ -106,6 +114,9 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--hold", type=int, default=5,
                         help="buckets in a row the curve must stay at 90%% to count")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--csv", type=Path, metavar="FOLDER",
+                        help="also write each learner's rows there, as nace eval --out does "
+                             "(TARGET-LEARNER-BUDGET.csv), for nace plot")
     args = parser.parse_args(argv)
     seeds = list(range(args.seed, args.seed + args.runs))
     print(f"{args.runs} runs each (seeds {seeds[0]}..{seeds[-1]}); reaching = the mean over runs "
@@ -120,6 +131,7 @@ def main(argv: list[str]) -> None:
         nace = evaluate(EvalSettings(target, args.nace_timesteps, args.runs, args.seed,
                                      AgentConfig()), jobs=args.jobs)
         first = reached(nace, args.bucket, goal, args.hold)
+        keep(args.csv, target, "nace", args.nace_timesteps, nace)
         print(f"{target:34} {'nace':8} {args.nace_timesteps:>8} {best:>7.3f} "
               f"{first if first else 'not within budget':>12} {'':>8} "
               f"{time.perf_counter() - started:>7.1f}", flush=True)
@@ -129,6 +141,7 @@ def main(argv: list[str]) -> None:
                 runs = train(BaselineSettings(algorithm, target, budget, args.runs, args.seed),
                              jobs=args.jobs)
                 when = reached(runs, args.bucket, goal, args.hold)
+                keep(args.csv, target, algorithm, budget, runs)
                 ratio = f"{when / first:.0f}x" if when and first else "-"
                 print(f"{target:34} {algorithm:8} {budget:>8} {best:>7.3f} "
                       f"{when if when else 'not within budget':>12} {ratio:>8} "
