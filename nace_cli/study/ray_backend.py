@@ -53,8 +53,9 @@ def run_tasks_on_ray(tasks: list[Task], jobs: int, on_finished: Finished,
     try:
         ray.init(address=address, **options)
     except (ConnectionError, RuntimeError, ValueError) as error:
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise NaceError(f"cannot start or reach Ray"
-                        f"{'' if address is None else ' at ' + address}: {error}") from None
+                        f"{'' if address is None else ' at ' + address}: {first}") from None
     pending: dict = {}
     seen = None
     try:
