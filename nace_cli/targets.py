@@ -75,6 +75,8 @@ def generated_level(text: str) -> "Level":
             raise TargetError(f"{text}: {item!r} is not NAME=WHOLE_NUMBER") from None
         if not equals or not name:
             raise TargetError(f"{text}: {item!r} is not NAME=WHOLE_NUMBER")
+        if name == "kind":
+            raise TargetError(f"{text}: the kind comes first, generate:KIND:...")
     return parse_level(_generated_text(kind.strip(), tuple(sorted(options.items()))),
                        source=text)
 

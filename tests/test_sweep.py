@@ -430,3 +430,15 @@ def test_sigterm_stops_a_sweep_on_its_own_ray_and_that_ray(tmp_path):
             parent.kill()
         parent.wait()
         parent.stderr.close()
+
+
+def test_a_generated_target_names_its_options(nace):
+    result = nace("eval", "generate:food:width=10,height=6,seed=2", "--runs", "1",
+                  "--timesteps", "40", "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["target"] == "generate:food:width=10,height=6,seed=2"
+    for bad, words in (("generate:food:width=ten", ["'width=ten'", "NAME=WHOLE_NUMBER"]),
+                       ("generate:food:kind=2", ["the kind comes first"]),
+                       ("generate:food:wings=2", ["take no wings"]),
+                       ("generate:fod", ["no level kind 'fod'"])):
+        assert_one_line_error(nace("eval", bad, "--runs", "1"), *words)
