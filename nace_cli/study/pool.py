@@ -94,7 +94,7 @@ def run_tasks(tasks: Iterable[Task], jobs: int, on_finished: Finished,
             report = None if on_progress is None else \
                 (lambda done, key=task.key: on_progress(key, done))
             try:
-                result = task.function(*task.args, report=report or _ignore)
+                result = task.function(*task.args, report=report or ignore_progress)
             except Exception as error:
                 if not keep_going:
                     raise
@@ -168,8 +168,8 @@ def signals_stop() -> Iterator[Signals]:
             signal.signal(number, handler)
 
 
-def _ignore(done: int) -> None:
-    pass
+def ignore_progress(done: int) -> None:
+    """The ``report`` of a task whose progress nobody follows."""
 
 
 def _pool_broken(error: BaseException) -> bool:

@@ -12,18 +12,14 @@ import os
 from typing import Optional
 
 from nace_cli.errors import MissingExtraError, NaceError
-from nace_cli.study.pool import Finished, Task, Terminated, signals_stop
+from nace_cli.study.pool import Finished, Task, Terminated, ignore_progress, signals_stop
 
 WAIT_SECONDS = 0.5
 """Longest wait for a task to end before looking again (Ctrl-C is heard in between)."""
 
 
 def _call(function, args):
-    return function(*args, report=_ignore)
-
-
-def _ignore(done: int) -> None:
-    pass
+    return function(*args, report=ignore_progress)
 
 
 def require_ray() -> None:

@@ -199,7 +199,7 @@ class _Checker:
         if "sweep" not in spec:
             raise SpecError("no [sweep] table (it names the targets, the seeds and the "
                             "timesteps)", self.path)
-        head = self.table(spec, "sweep")
+        head = spec["sweep"]  # every top-level value is a table, as checked above
         known = {"targets", "seeds", "runs", "seed", "timesteps"}
         for key in head:
             if key not in known:
@@ -211,12 +211,12 @@ class _Checker:
                             "sweep", "timesteps")
         targets = self.targets(head, timesteps)
         seeds = self.seeds(head)
-        grid = self.settings(self.table(spec, "grid") if "grid" in spec else {}, "grid",
+        grid = self.settings(spec.get("grid", {}), "grid",
                              listed=True)
         variants = None
         if "variants" in spec:
             variants = {}
-            for name, settings in self.table(spec, "variants").items():
+            for name, settings in spec["variants"].items():
                 if not isinstance(settings, dict):
                     raise self.fail("must be a table of settings, e.g. { threshold = 0.7 }",
                                     "variants", name)
@@ -245,11 +245,6 @@ class _Checker:
                      "variants": None if variants is None else list(variants.items())}
         digest = hashlib.sha256(json.dumps(canonical, sort_keys=True).encode()).hexdigest()
         return Sweep(self.path, tuple(cells), seeds, names, variants is not None, digest[:16])
-
-    def table(self, spec: dict, name: str) -> dict:
-        if not isinstance(spec[name], dict):
-            raise self.fail("must be a table", name)
-        return spec[name]
 
     def targets(self, head: dict, timesteps: int) -> list[tuple[str, str, int]]:
         """Each target as (its name, what to open, its timesteps)."""
