@@ -99,6 +99,12 @@ LOAD = typer.Option(None, help="Start from saved knowledge, and go on.")
 NO_SAVE = typer.Option(False, "--no-save", help="Do not save the knowledge.")
 SLIPPERY = typer.Option(None, min=0.0, max=1.0,
                         help="Probability that an action is replaced by a random one.")
+ACTIONS = typer.Option(
+    None, "--actions", metavar="MODE",
+    help="MiniGrid targets: the action mode. moves (four moves that pick up and open doors "
+         "where that can matter), moves+drop (and drop-DIRECTION), explicit (moves only "
+         "move; pickup-, drop- and toggle-DIRECTION), auto (default: moves+drop where the "
+         "layout holds more than one object that can be carried, else moves).")
 AGENT_OPTIONS: dict[str, tuple[object, object]] = {
     "horizon": (int, typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched.")),
     "queue_bound": (int, typer.Option(AgentConfig.queue_bound, min=1,
@@ -129,6 +135,9 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         True, "--keep-unchanged-plans/--no-keep-unchanged-plans",
         help="Follow the last plan without a new search while its rules and the world are "
              "as it foresaw.")),
+    "learn_no_change": (bool, typer.Option(
+        True, "--learn-no-change/--no-learn-no-change",
+        help="Learn from an action it has no rule for yet even when nothing changes.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
     "action_independence": (Optional[bool], typer.Option(
@@ -204,12 +213,13 @@ class Setup:
 
 
 def _set_up(level: str, seed: int, save: Optional[Path], load: Optional[Path], no_save: bool,
-            slippery: Optional[float], config: AgentConfig) -> Setup:
+            slippery: Optional[float], actions: Optional[str],
+            config: AgentConfig) -> Setup:
     """The level, the saved knowledge, where the knowledge goes, and a started run."""
     from nace_cli.agent import knowledge_file
     from nace_cli.runner import AgentRun
 
-    opened = open_target(level, slippery)
+    opened = open_target(level, slippery, actions)
     saved = knowledge_file.load(load, opened.name) if load else None
     target = None if no_save else (save or load or knowledge_file.default_path(opened.name))
     if target is not None and target != load:
@@ -237,6 +247,7 @@ def run_command(
                                      "as fast as it can go (drawing at most 30 frames a "
                                      "second)."),
     slippery: Optional[float] = SLIPPERY,
+    actions: Optional[str] = ACTIONS,
     agent_config: AgentConfig = AGENT,
 ) -> None:
     """Let the NACE agent learn a level: observe, learn, plan, act, for --steps steps.
@@ -252,7 +263,7 @@ def run_command(
     from nace_cli.ui.live import plain_snapshot
     from nace_cli.ui.run_view import plain_frame, summary_table
 
-    setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
+    setup = _set_up(level, seed, save, load, no_save, slippery, actions, agent_config)
     console = Console(stderr=json_output)
     stepper = setup.stepper
     if json_output:
@@ -289,6 +300,7 @@ def step_command(
     delay: float = typer.Option(0.1, min=0.0,
                                 help="Seconds between steps while running continuously (c)."),
     slippery: Optional[float] = SLIPPERY,
+    actions: Optional[str] = ACTIONS,
     agent_config: AgentConfig = AGENT,
 ) -> None:
     """Step the NACE agent by hand, in an interactive terminal.
@@ -306,7 +318,7 @@ def step_command(
     from nace_cli.ui import terminal
     from nace_cli.ui.run_view import summary_table
 
-    setup = _set_up(level, seed, save, load, no_save, slippery, agent_config)
+    setup = _set_up(level, seed, save, load, no_save, slippery, actions, agent_config)
     console = Console()
     terminal.require_terminal(sys.stdin, console.file, command="nace step")
     _watch(console, setup.stepper, setup, steps=None, delay=delay, paused=True)
@@ -411,6 +423,7 @@ def eval_command(
         None, help="Write one CSV row per finished episode here (missing folders are made; "
                    "an existing file must be an evaluation CSV)."),
     slippery: Optional[float] = SLIPPERY,
+    actions: Optional[str] = ACTIONS,
     agent_config: AgentConfig = AGENT,
     json_output: bool = typer.Option(False, "--json",
                                      help="Print exactly one JSON object: the summary."),
@@ -429,7 +442,7 @@ def eval_command(
         check_target, run_evaluation, write_csv
     from nace_cli.ui.eval_view import eval_table, progress_bar
 
-    settings = EvalSettings(target, timesteps, runs, seed, agent_config, slippery)
+    settings = EvalSettings(target, timesteps, runs, seed, agent_config, slippery, actions)
     check_target(settings)
     if out is not None:
         check_csv_output(out)

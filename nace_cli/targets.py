@@ -41,8 +41,14 @@ def is_minigrid(text: str) -> bool:
     return text.startswith(MINIGRID_PREFIX)
 
 
-def open_target(text: str, slippery: Optional[float] = None) -> Target:
-    """Open ``text`` as an environment; a bad target is a one-line :class:`NaceError`."""
+def open_target(text: str, slippery: Optional[float] = None,
+                actions: Optional[str] = None) -> Target:
+    """Open ``text`` as an environment; a bad target is a one-line :class:`NaceError`.
+    ``actions`` is a MiniGrid action mode (``adapters.minigrid.ACTION_MODES``); a level has
+    its own actions."""
+    if actions is not None and not is_minigrid(text):
+        raise TargetError(f"--actions chooses a MiniGrid action mode; '{text}' is not a "
+                          f"minigrid: target (a level has the actions its file gives)")
     if is_minigrid(text):
         from nace_cli.adapters.minigrid import MiniGridWorld  # needs the minigrid extra
 
@@ -50,7 +56,7 @@ def open_target(text: str, slippery: Optional[float] = None) -> Target:
         if not env_id:
             raise TargetError("minigrid: needs an environment id, e.g. "
                               "minigrid:MiniGrid-Empty-8x8-v0")
-        env = MiniGridWorld(env_id, slippery=slippery)
+        env = MiniGridWorld(env_id, slippery=slippery, actions=actions)
         return Target(env, env.spec.name)
     from nace_cli.world.simulator import GridWorld
 

@@ -460,3 +460,29 @@ def test_a_plan_whose_premises_hold_is_followed_without_searching_and_changes_no
     for before, after in zip(kept, kept[1:]):
         if after.states == 0 and after.behaviour != "BABBLE":
             assert after.plan == before.plan[1:]
+
+
+# --- learning from no change ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_an_action_without_a_rule_is_learned_from_even_when_nothing_changes(on):
+    """Putting something down against a wall changes nothing; without a lesson from that, the
+    action stays unknown and a plan can never count on it."""
+    spec = EnvSpec("corridor", MOVES + ("drop-left",), ("score", "carrying"), (3, 6), (6, 3),
+                   True, True, None)
+    agent = NaceAgent(spec, AgentConfig(learn_no_change=on), seed=0)
+    agent.start(Observation(CORRIDOR, (0, 0), (1, 1), (0, 1), 0, False))
+    agent.take("drop-left")
+    agent.learn(Observation(CORRIDOR, (0, 0), (1, 1), (0, 1), 0, False))
+    learned = {r for r in agent.knowledge.rules if r.action.startswith("drop-")}
+    if not on:
+        assert not learned
+        return
+    wall_stays = Rule("drop-left", (1,), ((0, 0, "o"), (0, 1, "x")), "o", 0, (1,))
+    assert wall_stays in learned
+    assert {r.action for r in learned} == {"drop-left"}  # no rotations: only one drop action
+    assert agent.predictor().knows("drop-left", (1,))
+    agent.take("left")  # a move into the wall: moves learn from what they change, as before
+    agent.learn(Observation(CORRIDOR, (0, 0), (1, 1), (0, 1), 0, False))
+    assert not any(r.action == "left" for r in agent.knowledge.rules)

@@ -308,3 +308,61 @@ def test_what_minigrid_prints_and_warns_stays_off_stdout(capsys):
     captured = capsys.readouterr()
     assert captured.out == ""
     assert "Sampling rejected" in captured.err
+
+
+def test_auto_offers_drop_only_where_more_than_one_thing_can_be_carried():
+    assert MiniGridWorld("MiniGrid-DoorKey-6x6-v0").spec.actions == ("left", "right", "up",
+                                                                      "down")
+    corridor = MiniGridWorld("MiniGrid-KeyCorridorS3R1-v0")
+    assert corridor.action_mode == "moves+drop"
+    assert corridor.spec.actions[4:] == ("drop-left", "drop-right", "drop-up", "drop-down")
+    assert len(MiniGridWorld("MiniGrid-DoorKey-6x6-v0", actions="explicit").spec.actions) == 16
+    with pytest.raises(TargetError, match="no action mode 'jump'"):
+        MiniGridWorld("MiniGrid-DoorKey-6x6-v0", actions="jump")
+
+
+def test_drop_puts_the_carried_object_down_where_the_agent_faces_and_only_on_free_floor():
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0", actions="moves+drop")
+    world.reset(1)
+    key = find(world, "y")
+    place(world, key[0] - 1, key[1], "right")
+    world.step("down")  # walks into the key: carries it, stands where it lay
+    assert world._carrying() == 1 + CARRIED.index("y")
+    wall = next(m for m, (dr, dc) in (("left", (0, -1)), ("up", (-1, 0)), ("down", (1, 0)))
+                if world.full_grid()[key[0] + dr][key[1] + dc] == "#")
+    observation = world.step(f"drop-{wall}")  # onto a wall: nothing happens
+    assert observation.values[1] == 1 + CARRIED.index("y") and not observation.events
+    assert observation.agent == key
+    observation = world.step("drop-up")  # onto the free cell it came from
+    assert observation.timesteps == 2  # a turn from facing left or down to up, then drop
+    assert observation.values[1] == 0 and "put down yellow key" in observation.events
+    assert observation.agent == key and world.full_grid()[key[0] - 1][key[1]] == "y"
+
+
+def test_in_the_explicit_mode_a_move_only_moves_and_each_verb_is_its_own_action():
+    world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0", actions="explicit")
+    world.reset(1)
+    key = find(world, "y")
+    place(world, key[0] - 1, key[1], "down")
+    observation = world.step("down")  # blocked by the key, which stays where it is
+    assert observation.timesteps == 1 and observation.values[1] == 0
+    assert observation.agent == (key[0] - 1, key[1])
+    observation = world.step("pickup-down")
+    assert observation.timesteps == 1 and "picked up yellow key" in observation.events
+    assert world.full_grid()[key[0]][key[1]] == " "
+    door = find(world, "Y")
+    place(world, door[0], door[1] - 1, "right")
+    observation = world.step("toggle-right")
+    assert "opened the yellow door" in observation.events and observation.agent == (
+        door[0], door[1] - 1)
+
+
+def test_the_agent_learns_to_put_the_key_down_to_carry_the_ball():
+    """KeyCorridorS3R1 pays for picking up the ball behind a locked door, which the agent's
+    hands, holding the key that opened it, cannot do: it has to learn to put the key down."""
+    settings = EvalSettings("minigrid:MiniGrid-KeyCorridorS3R1-v0", timesteps=1000, runs=1,
+                            seed=101)
+    outcome = evaluate_run(settings, 1)
+    assert run_figure(outcome) > 0.85
+    without = EvalSettings(settings.target, 1000, 1, 101, actions="moves")
+    assert run_figure(evaluate_run(without, 1)) == 0.0  # without drop it never can

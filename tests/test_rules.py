@@ -822,3 +822,18 @@ def test_of_two_rules_matching_as_well_the_one_failing_farther_away_wins():
     state = predictor.predict(start.cells, start.anchors, (), "up")
     assert state.reward == -1 and state.avoided
     assert state.certainty == pytest.approx(2 / 3)
+
+
+def test_an_action_done_facing_a_way_turns_with_the_rule():
+    from nace_cli.agent.rules import direction_word, turned
+    assert [direction_word(a) for a in ("left", "drop-up", "pickup", "stay", "x-sideways")] == \
+        ["left", "up", None, None, None]
+    assert turned("drop-right") == "drop-down" and turned("toggle-up") == "toggle-right"
+    assert turned("stay") == "stay"
+    put = rule("drop-left", {(0, 0): " ", (1, 0): "x"}, "k", inventory=(1,),
+               inventory_after=(0,))
+    assert [r.action for r in all_turns(put)] == ["drop-left", "drop-up", "drop-right",
+                                                  "drop-down"]
+    # dropped to the right of the agent: the agent stands left of the cell
+    assert set(all_turns(put)[2].conditions) == {(0, 0, " "), (0, -1, "x")}
+    assert put.on_axis()

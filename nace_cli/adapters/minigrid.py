@@ -36,6 +36,14 @@ from nace_cli.errors import MissingExtraError, TargetError
 from nace_cli.world.env import EnvSpec, Observation
 
 ACTIONS = ("left", "right", "up", "down")
+"""The four absolute moves every action mode has."""
+VERBS = {"moves": (), "moves+drop": ("drop",), "explicit": ("pickup", "drop", "toggle")}
+"""The action modes, by the verbs each adds to the moves: ``VERB-left`` turns to face left
+and then does that MiniGrid action. In ``moves`` and ``moves+drop`` a move picks up and
+toggles where that can matter (the adapter decides); in ``explicit`` a move only moves."""
+ACTION_MODES = ("auto", *VERBS)
+"""``auto`` is ``moves+drop`` where the first layout holds more than one object that can be
+carried (putting one down can then matter), else ``moves``."""
 HEADING = {"right": 0, "down": 1, "left": 2, "up": 3}
 """MiniGrid's direction numbers: 0 faces east (+x), 1 south (+y), 2 west, 3 north."""
 STEP = ((0, 1), (1, 0), (0, -1), (-1, 0))
@@ -43,7 +51,8 @@ STEP = ((0, 1), (1, 0), (0, -1), (-1, 0))
 ARROWS = ">v<^"
 
 # MiniGrid's own numbering of actions, object types, colours and door states
-TURN_LEFT, TURN_RIGHT, FORWARD, PICKUP, TOGGLE = 0, 1, 2, 3, 5
+TURN_LEFT, TURN_RIGHT, FORWARD, PICKUP, DROP, TOGGLE = 0, 1, 2, 3, 4, 5
+VERB_ACTION = {"pickup": PICKUP, "drop": DROP, "toggle": TOGGLE}
 UNSEEN, EMPTY, WALL, FLOOR, DOOR, KEY, BALL, BOX, GOAL, LAVA, AGENT = range(11)
 COLOURS = ("red", "green", "blue", "purple", "yellow", "grey")
 COLOUR_LETTERS = "rgbpye"
@@ -102,6 +111,14 @@ def carried_name(code: int) -> str:
     return dict(legend()).get(CARRIED[code - 1], "something")
 
 
+def carried_code(held: Optional[tuple[int, int, int]]) -> int:
+    """The ``carrying`` value of an encoded carried object (None: empty hands, 0)."""
+    if held is None:
+        return 0
+    glyph = glyph_of(*held)
+    return CARRIED.index(glyph if glyph in CARRIED else UNKNOWN_TYPE) + 1
+
+
 @contextlib.contextmanager
 def quiet() -> Iterator[None]:
     """Around MiniGrid's and gymnasium's own code: what they print (BabyAI's "Sampling
@@ -136,7 +153,8 @@ def environment_ids() -> list[str]:
 class MiniGridWorld:
     """One MiniGrid environment, as the NACE agent sees it."""
 
-    def __init__(self, env_id: str, slippery: Optional[float] = None) -> None:
+    def __init__(self, env_id: str, slippery: Optional[float] = None,
+                 actions: Optional[str] = None) -> None:
         gymnasium, minigrid_env = _modules()
         known = environment_ids()
         if env_id not in known:
@@ -155,8 +173,14 @@ class MiniGridWorld:
         self.env_id = env_id
         self.slippery = float(slippery or 0.0)
         self.rng = np.random.default_rng(0)
+        self.action_mode = self._chosen_mode(actions or "auto")
+        """The action mode in use: one of :data:`VERBS` (``auto`` resolved)."""
+        self.implicit = self.action_mode != "explicit"
+        """Whether a move picks up and toggles where that can matter."""
+        self.actions = ACTIONS + tuple(f"{verb}-{move}" for verb in VERBS[self.action_mode]
+                                       for move in ACTIONS)
         self.spec = EnvSpec(
-            name=env_id, actions=ACTIONS, value_names=("score", "carrying"),
+            name=env_id, actions=self.actions, value_names=("score", "carrying"),
             map_shape=(int(self.core.height), int(self.core.width)),
             view=(int(self.core.agent_view_size) - 1,) * 2,
             symmetric=True, action_independent=True, objective=None, glyph_names=legend(),
@@ -167,6 +191,17 @@ class MiniGridWorld:
         """MiniGrid timesteps in this episode."""
         self.done = True
         self._image: Any = None
+
+    def _chosen_mode(self, mode: str) -> str:
+        if mode not in ACTION_MODES:
+            raise TargetError(f"no action mode '{mode}' (modes: {', '.join(ACTION_MODES)})")
+        if mode != "auto":
+            return mode
+        with quiet():  # a look at one layout; every episode reseeds or goes on from reset
+            self.env.reset(seed=0)
+        carriable = sum(1 for thing in self.core.grid.grid
+                        if thing is not None and thing.can_pickup())
+        return "moves+drop" if carriable > 1 else "moves"
 
     # --- the environment interface ---
     def reset(self, seed: Optional[int] = None) -> Observation:
@@ -186,10 +221,11 @@ class MiniGridWorld:
     def step(self, action: str) -> Observation:
         if self.done:
             raise RuntimeError("the episode has ended; call reset() first")
-        if action not in HEADING:
-            raise ValueError(f"action {action!r} is not one of {ACTIONS}")
+        if action not in self.actions:
+            raise ValueError(f"action {action!r} is not one of {self.actions}")
         if self.slippery and self.rng.random() < self.slippery:
-            action = ACTIONS[int(self.rng.integers(len(ACTIONS)))]
+            action = self.actions[int(self.rng.integers(len(self.actions)))]
+        verb, _, move = action.rpartition("-")
         core = self.core
         payoff, timesteps, events = 0.0, 0, []
         terminated = truncated = False
@@ -202,13 +238,24 @@ class MiniGridWorld:
             payoff += float(reward)
             timesteps += 1
 
-        quarter_turns = (HEADING[action] - int(core.agent_dir)) % 4  # clockwise
+        quarter_turns = (HEADING[move] - int(core.agent_dir)) % 4  # clockwise
         turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
         for turn in turns:
             act(turn)
             if terminated or truncated:
                 break
-        if not (terminated or truncated):
+        if verb and not (terminated or truncated):
+            held, before = self._held(), self._ahead()
+            act(VERB_ACTION[verb])
+            after = self._ahead()
+            if held is None and self._held() is not None:
+                events.append(f"picked up {carried_name(self._carrying())}")
+            elif held is not None and self._held() is None:
+                events.append(f"put down {carried_name(carried_code(held))}")
+            elif after[0] == DOOR and after[2] != before[2]:
+                events.append(f"{'opened' if after[2] == OPEN else 'closed'} the "
+                              f"{colour_name(after[1])} door")
+        elif self.implicit and not (terminated or truncated):
             ahead = self._ahead()
             held = self._held()
             if ahead[0] in (KEY, BALL, BOX) and held is None:
@@ -221,7 +268,7 @@ class MiniGridWorld:
                 act(TOGGLE)
                 if self._ahead()[2] == OPEN:
                     events.append(f"opened the {colour_name(ahead[1])} door")
-        if not (terminated or truncated):
+        if not verb and not (terminated or truncated):
             act(FORWARD)
         reward = 0
         if payoff > 0:
@@ -256,11 +303,7 @@ class MiniGridWorld:
         return None if held is None else tuple(int(v) for v in held.encode())
 
     def _carrying(self) -> int:
-        held = self._held()
-        if held is None:
-            return 0
-        glyph = glyph_of(*held)
-        return CARRIED.index(glyph if glyph in CARRIED else UNKNOWN_TYPE) + 1
+        return carried_code(self._held())
 
     def _ahead(self) -> tuple[int, int, int]:
         """The encoded cell right in front of the agent, as its own view shows it."""

@@ -10,11 +10,11 @@ import numpy as np
 
 from nace_cli.agent.caution import Caution
 from nace_cli.agent.config import AgentConfig
-from nace_cli.agent.hypothesizer import Focus, Hypothesizer, Knowledge
+from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledge
 from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
 from nace_cli.agent.predictor import Prediction, Predictor, signature
-from nace_cli.agent.rules import Rule
+from nace_cli.agent.rules import Rule, direction_word
 from nace_cli.agent.state import PAD, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
 
@@ -209,7 +209,7 @@ class NaceAgent:
         if action not in self.spec.actions:
             raise ValueError(f"unknown action {action!r}")
         expected = self.imagine(action)
-        self._remember_expectation(expected)
+        self._remember_expectation(expected, action, self.predictor())
         certainty = expected.certainty if expected is not None else 1.0
         decision = Decision(action, MANUAL, (action,), expected, expected, certainty, 0)
         self.last_decision = decision
@@ -232,7 +232,7 @@ class NaceAgent:
             action = actions[0]
         expected = predictor.predict(start.cells, start.anchors, start.inventory, action,
                                      explain=True)
-        self._remember_expectation(expected)
+        self._remember_expectation(expected, action, predictor)
         certainty = expected.certainty if expected is not None else 1.0
         decision = Decision(action, behaviour, actions if plan else (action,), expected,
                             plan.final if plan else expected, certainty, states)
@@ -408,11 +408,28 @@ class NaceAgent:
             return "EXPLORE", found.explore
         return "BABBLE", None
 
-    def _remember_expectation(self, expected: Optional[Prediction]) -> None:
+    def _remember_expectation(self, expected: Optional[Prediction], action: str,
+                              predictor: Predictor) -> None:
         if expected is None:
             self._expected_grid = self.belief.grid.copy()
             self._applied, self._unsure, self._foreseen = None, [], []
-            return
+        else:
+            self._expect(expected)
+        toward = direction_word(action)
+        if self.config.learn_no_change and toward is not None and action not in DIRECTION \
+                and not predictor.knows(action, self.belief.inventory):
+            # an action done facing a way (put down to the left) that no rule says anything
+            # of yet, under what the agent carries: whatever follows is news, a step that
+            # changes nothing too (putting something down against a wall), so the agent's
+            # cell and the one it acts toward are taken in as if mispredicted. A move needs
+            # none of this: it has a rule from its first step that went anywhere
+            row, col = self.belief.agent
+            drow, dcol = DIRECTION[toward]
+            self._unsure = self._unsure + [
+                cell for cell in ((row, col), (row + drow, col + dcol))
+                if cell not in self._unsure]
+
+    def _expect(self, expected: Prediction) -> None:
         grid = np.frombuffer(expected.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
         self._expected_grid = grid
         unflat = self.belief.unflat

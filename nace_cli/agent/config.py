@@ -53,6 +53,11 @@ class AgentConfig:
     keep_unchanged_plans: bool = True
     """Go on with the last plan without searching again while nothing it rested on has
     changed: the rules are the same, and the world is exactly as the plan foresaw."""
+    learn_no_change: bool = True
+    """An action done facing a way (``drop-left``) with no rule yet for what it does to the
+    agent (with what it carries) is learned from even when nothing changes: the agent's cell
+    and the one it acts toward count as mispredicted, so a put-down against a wall teaches
+    that it does nothing there. Moves are left as they were."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None
@@ -87,6 +92,7 @@ PAPER_SETTINGS = {
     "cautious_experiments": False,
     "behind_blockers": False,
     "keep_unchanged_plans": False,
+    "learn_no_change": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.observer import StepChanges
-from nace_cli.agent.rules import AXIS, MOVES, Evidence, Rule
+from nace_cli.agent.rules import MOVES, Evidence, Rule, direction_word
 from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
@@ -176,8 +176,11 @@ class Hypothesizer:
     def _same_destination(self, rule: Rule, agent_glyph: Optional[str]) -> list[Rule]:
         """For a payoff that came from where the agent stood after its move, next to an object
         (a pong ball caught), the same rule for every other action that ends the move on that
-        same cell: standing still beside the ball, stepping down or up in front of it."""
-        if agent_glyph is None or len(rule.conditions) != 2 or rule.where is not None:
+        same cell: standing still beside the ball, stepping down or up in front of it.
+        An action done facing a way (``drop-left``) is none of those: what it does depends on
+        the way it faces, not on where the agent ends up."""
+        if agent_glyph is None or len(rule.conditions) != 2 or rule.where is not None \
+                or _faces(rule.action):
             return []
         at = [(dr, dc) for dr, dc, v in rule.conditions if v == agent_glyph]
         other = [c for c in rule.conditions if c[2] != agent_glyph]
@@ -189,7 +192,8 @@ class Hypothesizer:
         for action in self.actions:
             step = DIRECTION.get(action, (0, 0))
             start = (end[0] - step[0], end[1] - step[1])
-            if action != rule.action and start != (0, 0) and within_reach(*start):
+            if action != rule.action and start != (0, 0) and within_reach(*start) \
+                    and not _faces(action):
                 conditions = tuple(sorted([(start[0], start[1], agent_glyph), other[0]]))
                 variants.append(Rule(action, rule.inventory, conditions, rule.result,
                                      rule.reward, rule.inventory_after))
@@ -253,7 +257,7 @@ class Hypothesizer:
         changed = [tuple(p) for p in np.argwhere(step.changed).tolist()]
         clusters: list[list[tuple[int, int]]] = []
         placed: set[tuple[int, int]] = set()
-        direction = DIRECTION.get(step.action)
+        direction = DIRECTION.get(direction_word(step.action) or "")
         surprised = step.changed | step.mismatched
         before = step.before
         focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
@@ -433,17 +437,23 @@ class Hypothesizer:
             if not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
                 return
             knowledge.add(rule, cap=cap)
-            if self.rotations and rule.action in AXIS and rule.where is None:
+            if self.rotations and direction_word(rule.action) and rule.where is None:
                 variant = rule
                 for _ in range(3):
                     variant = variant.rotated()
-                    knowledge.add(variant, observed=False)
+                    if variant.action in self.actions:
+                        knowledge.add(variant, observed=False)
         else:
             knowledge.add(rule, cap=cap)
             if self.independence:
                 for action in self.actions:
                     if action != rule.action:
                         knowledge.add(rule.for_action(action), observed=False)
+
+
+def _faces(action: str) -> bool:
+    """Whether the action is done facing a direction without moving there (``drop-left``)."""
+    return action not in DIRECTION and direction_word(action) is not None
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:

@@ -15,6 +15,25 @@ AXIS = {"left": 0, "right": 0, "up": 1, "down": 1}
 """0: the action moves along a row, 1: along a column."""
 
 
+def direction_word(action: str) -> Optional[str]:
+    """The direction an action is named after: a move (``left``), or the end of ``VERB-left``
+    (an action done facing that way, as putting something down to the left); None for an
+    action named after no direction."""
+    if action in AXIS:
+        return action
+    _, dash, word = action.rpartition("-")
+    return word if dash and word in AXIS else None
+
+
+def turned(action: str) -> str:
+    """The same action a quarter turn clockwise: ``right`` becomes ``down``, ``drop-right``
+    ``drop-down``; an action named after no direction stays as it is."""
+    word = direction_word(action)
+    if word is None:
+        return action
+    return action[:len(action) - len(word)] + MOVES[(MOVES.index(word) + 1) % 4]
+
+
 @dataclass(frozen=True, order=True)
 class Rule:
     """One causal rule; hashable, so that evidence can be kept beside it."""
@@ -39,7 +58,7 @@ class Rule:
 
     def on_axis(self) -> bool:
         """Whether every precondition lies on the axis the action moves along."""
-        axis = AXIS.get(self.action)
+        axis = AXIS.get(direction_word(self.action) or "")
         if axis is None:
             return True
         return all((dr if axis == 0 else dc) == 0 for dr, dc, _ in self.conditions)
@@ -53,7 +72,7 @@ class Rule:
 
     def rotated(self) -> "Rule":
         """The same rule a quarter turn clockwise: right becomes down, (dr, dc) becomes (dc, -dr)."""
-        action = MOVES[(MOVES.index(self.action) + 1) % 4]
+        action = turned(self.action)
         conditions = tuple(sorted((dc, -dr, value) for dr, dc, value in self.conditions))
         return Rule(action, self.inventory, conditions, self.result, self.reward,
                     self.inventory_after, self.where)

@@ -56,6 +56,8 @@ class EvalSettings:
     """Seed of the first run; run ``k`` (from 1) uses ``seed + k - 1``, for world and agent."""
     config: AgentConfig = AgentConfig()
     slippery: Optional[float] = None
+    actions: Optional[str] = None
+    """A MiniGrid action mode; None: the environment's default."""
 
 
 @dataclass(frozen=True)
@@ -136,7 +138,7 @@ def run_seed(settings: EvalSettings, run: int) -> int:
 
 def check_target(settings: EvalSettings) -> Target:
     """Open the target once; a bad one is a one-line error before any run starts."""
-    return open_target(settings.target, settings.slippery)
+    return open_target(settings.target, settings.slippery, settings.actions)
 
 
 class Recording:

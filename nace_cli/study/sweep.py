@@ -19,7 +19,8 @@ A spec is a TOML file::
 A *cell* is one target under one combination of settings; it has one *run* per seed, which is
 exactly run ``k`` of ``nace eval TARGET --seed SEED`` with those settings, where ``k`` is the
 seed's place in ``seeds``. Settings are the agent's parameters (:class:`AgentConfig`, by
-field name), ``slippery`` and ``paper`` (the paper's agent, as ``--paper``).
+field name), ``slippery``, ``actions`` (a MiniGrid action mode) and ``paper`` (the paper's
+agent, as ``--paper``).
 
 The output is the CSV of ``nace eval --out`` with a column in front for the target, the variant
 (if there are variants) and each setting of the grid, rows in the order of the cells. Beside it
@@ -54,7 +55,7 @@ STATE_SUFFIX = ".sweep.json"
 """The state file beside a sweep's CSV: ``results.csv`` keeps its state in
 ``results.csv.sweep.json``."""
 STATE_FORMAT = 1
-SPECIAL_SETTINGS = ("slippery", "paper")
+SPECIAL_SETTINGS = ("slippery", "actions", "paper")
 """Settings that are not the agent's parameters."""
 TARGET_COLUMN = "target"
 VARIANT_COLUMN = "variant"
@@ -80,6 +81,7 @@ class Cell:
     """The grid's settings, in the spec's order."""
     config: AgentConfig
     slippery: Optional[float]
+    actions: Optional[str] = None
 
     def labels(self) -> list[str]:
         """The cell's leading CSV fields."""
@@ -112,7 +114,8 @@ class Sweep:
                 for number, seed in enumerate(self.seeds)]
 
     def settings_of(self, cell: Cell, seed: int) -> EvalSettings:
-        return EvalSettings(cell.opens, cell.timesteps, 1, seed, cell.config, cell.slippery)
+        return EvalSettings(cell.opens, cell.timesteps, 1, seed, cell.config, cell.slippery,
+                            cell.actions)
 
     @property
     def total_timesteps(self) -> int:
@@ -369,7 +372,8 @@ class _Checker:
         config = AgentConfig(**agent)
         if chosen.get("paper"):
             config = config.as_paper()
-        return Cell(target, opens, timesteps, variant, shown, config, chosen.get("slippery"))
+        return Cell(target, opens, timesteps, variant, shown, config, chosen.get("slippery"),
+                    chosen.get("actions"))
 
 
 def _checked(name: str, value: Any) -> Any:
@@ -382,6 +386,12 @@ def _checked(name: str, value: Any) -> Any:
                 or not 0 <= value <= 1:
             raise ValueError(f"slippery is a probability from 0 to 1, not {value!r}")
         return float(value)
+    if name == "actions":
+        from nace_cli.adapters.minigrid import ACTION_MODES
+        if value not in ACTION_MODES:
+            raise ValueError(f"actions is a MiniGrid action mode ({', '.join(ACTION_MODES)}), "
+                             f"not {value!r}")
+        return value
     try:
         return checked_setting(name, value)
     except ValueError as problem:
