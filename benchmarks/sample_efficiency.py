@@ -24,11 +24,9 @@ It prints the timesteps to reach it (or "not within budget") and the ratio to NA
 from __future__ import annotations
 
 import argparse
-import copy
 import statistics
 import sys
 import time
-from collections import deque
 from pathlib import Path
 from typing import Optional
 
@@ -40,40 +38,12 @@ from nace_cli.targets import MINIGRID_PREFIX, is_minigrid
 TARGETS = ["minigrid:MiniGrid-Empty-8x8-v0", "minigrid:MiniGrid-DoorKey-6x6-v0",
            "minigrid:MiniGrid-Unlock-v0", "food", "soccer"]
 SHARE = 0.9
-SEARCH_STATES = 200_000
-
-
-def best_episode_reward(env_id: str, seed: int) -> float:
-    """MiniGrid's best reward for the layout of ``seed``: the fewest steps to success, found by
-    breadth-first search over copies of the environment."""
-    import gymnasium
-    import minigrid  # noqa: F401  (registers the environments)
-
-    env = gymnasium.make(env_id).unwrapped
-    env.reset(seed=seed)
-
-    def key(state) -> tuple:
-        return (tuple(state.agent_pos), state.agent_dir,
-                None if state.carrying is None else state.carrying.encode(),
-                state.grid.encode().tobytes())
-    queue, seen = deque([env]), {key(env)}
-    while queue and len(seen) < SEARCH_STATES:
-        state = queue.popleft()
-        for action in range(env.action_space.n):
-            child = copy.deepcopy(state)
-            _, reward, terminated, truncated, _ = child.step(action)
-            if reward > 0:
-                return float(reward)
-            if terminated or truncated or key(child) in seen:
-                continue
-            seen.add(key(child))
-            queue.append(child)
-    return 0.0
 
 
 def best_reward(target: str, seeds: list[int], timesteps: int, bucket: int) -> float:
     if is_minigrid(target):
         env_id = target[len(MINIGRID_PREFIX):]
+        from nace_cli.study.minigrid_reference import best_episode_reward
         return statistics.fmean(best_episode_reward(env_id, seed) for seed in seeds)
     from nace_cli.study.reference import run_reference
     from nace_cli.world.level import resolve_level

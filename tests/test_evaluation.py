@@ -246,6 +246,18 @@ def test_an_unknown_minigrid_id_is_one_line(nace):
         assert_one_line_error(nace(command, "minigrid:MiniGrid-Nope-v0"), "MiniGrid-Nope-v0")
 
 
+@needs_minigrid
+def test_an_action_mode_is_checked_and_only_for_minigrid_targets(nace):
+    for command in ("eval", "run"):
+        assert_one_line_error(nace(command, "food", "--actions", "moves"), "--actions",
+                              "not a minigrid: target")
+        assert_one_line_error(nace(command, "minigrid:MiniGrid-Empty-5x5-v0", "--actions",
+                                   "fly"), "no action mode 'fly'", "moves+drop")
+    result = nace("run", "minigrid:MiniGrid-Empty-5x5-v0", "--actions", "explicit",
+                  "--steps", "3", "--json", "--no-save")
+    assert result.exit_code == 0, result.output
+
+
 def test_without_the_minigrid_extra_minigrid_targets_name_the_extra(nace, monkeypatch):
     real_import = builtins.__import__
 

@@ -15,7 +15,9 @@ from pathlib import Path
 import pytest
 
 from cli_errors import assert_one_line_error
+from nace_cli.errors import NaceError
 from nace_cli.study import sweep as sweep_module
+from nace_cli.study.evaluation import check_target
 from nace_cli.study.sweep import load_spec
 
 SMALL = """\
@@ -281,7 +283,7 @@ def test_a_level_file_is_named_from_the_specs_folder(nace, tmp_path):
     ('[sweep]\ntargets = ["food"]\nseeds = [1]\nruns = 3\n', 3, ["sweep.seeds", "not both"]),
     ('[sweep]\ntargets = ["food"]\nruns = 0\n', 3, ["sweep.runs", "at least 1"]),
     ('[sweep]\ntargets = ["food"]\n[grid]\nthreshhold = [0.5]\n', 4,
-     ["grid.threshhold", "no agent setting", "slippery, paper"]),
+     ["grid.threshhold", "no agent setting", "slippery, actions, paper"]),
     ('[sweep]\ntargets = ["food"]\n[grid]\nthreshold = [0.5, 2]\n', 4,
      ["grid.threshold", "from 0 to 1"]),
     ('[sweep]\ntargets = ["food"]\n[grid]\nhorizon = [50, 0]\n', 4,
@@ -442,3 +444,17 @@ def test_a_generated_target_names_its_options(nace):
                        ("generate:food:wings=2", ["take no wings"]),
                        ("generate:fod", ["no level kind 'fod'"])):
         assert_one_line_error(nace("eval", bad, "--runs", "1"), *words)
+
+
+def test_a_sweep_crosses_minigrid_action_modes_and_refuses_one_that_is_not(tmp_path):
+    pytest.importorskip("minigrid")
+    spec = tmp_path / "modes.toml"
+    spec.write_text('[sweep]\ntargets = ["minigrid:MiniGrid-KeyCorridorS3R1-v0"]\n'
+                    'seeds = [1]\ntimesteps = 20\n[grid]\nactions = ["moves", "moves+drop"]\n')
+    sweep = load_spec(spec)
+    assert [cell.actions for cell in sweep.cells] == ["moves", "moves+drop"]
+    assert check_target(sweep.settings_of(sweep.cells[1], 1)).env.spec.actions[-1] == \
+        "drop-down"
+    spec.write_text('[sweep]\ntargets = ["food"]\n[grid]\nactions = ["fly"]\n')
+    with pytest.raises(NaceError, match="actions is a MiniGrid action mode"):
+        load_spec(spec)
