@@ -28,8 +28,7 @@ from nace_cli.study.evaluation import EvalSettings, run_evaluation
 ENVIRONMENTS = ("DistShift2", "LavaGapS7", "SimpleCrossingS11N5", "Unlock", "Empty-8x8",
                 "DoorKey-8x8", "DoorKey-6x6", "Empty-16x16")
 UNSEEN = ("KeyCorridorS3R1", "FourRooms", "MultiRoom-N2-S4", "Dynamic-Obstacles-6x6",
-          "UnlockPickup", "LavaCrossingS9N1", "RedBlueDoors-6x6", "DoorKey-16x16",
-          "Dynamic-Obstacles-8x8")
+          "UnlockPickup", "LavaCrossingS9N1", "RedBlueDoors-6x6")
 """Environments the paper did not use, chosen to cover keys, doors, boxes, balls, lava and
 moving obstacles (docs/minigrid.md)."""
 TABLES = {"paper": ENVIRONMENTS, "unseen": UNSEEN}

@@ -116,3 +116,9 @@ def test_play_screen_stacks_on_a_narrow_screen_and_keeps_the_map_whole():
     assert [line[2:2 + len(MAP[0])] for line in map_lines] == list(MAP)
     below = lines.index(next(line for line in lines if line.startswith("╰"))) + 1
     assert lines[below].strip() == "step 12   score 3 (+1)   key 1"
+
+
+def test_a_plan_shows_each_action_done_facing_a_way_by_its_verb_and_arrow():
+    from nace_cli.ui.run_view import plan_arrows
+    assert plan_arrows(["left", "drop-up", "pickup-right", "stay", "jump"]) == "←d↑p→·j"
+    assert plan_arrows(["up"] * 3, most=2) == "↑↑…"

@@ -18,6 +18,10 @@ How things map (``docs/minigrid.md`` has the whole table):
   ahead (a closed door, or a locked one while carrying the key of its colour), then steps
   forward. Every one of
   those MiniGrid actions is an environment timestep and is counted in ``timesteps``.
+- Action modes (:data:`VERBS`) add actions done facing a way, ``VERB-DIRECTION``: turn to face
+  it, then MiniGrid's drop (``moves+drop``), or its pick up, drop or toggle (``explicit``,
+  where a move only turns and steps forward and the adapter decides nothing). ``auto``, the
+  default, offers drop only where a layout holds more than one object that can be carried.
 - The values are ``(score, carrying)``: +1 when MiniGrid pays a reward, -1 for stepping into
   lava; ``carrying`` is 0 for nothing, else ``1 + CARRIED.index(glyph)`` of the object held.
 """

@@ -81,8 +81,19 @@ class RunSnapshot:
     """Keys and what they do, for the help line; empty when no keys are read."""
 
 
+def action_mark(action: str) -> str:
+    """An action in a plan: its arrow; an action done facing a way (``drop-left``) its verb's
+    initial before the arrow (``d←``); any other its first letter."""
+    if action in ARROWS:
+        return ARROWS[action]
+    verb, dash, way = action.rpartition("-")
+    if dash and verb and way in ARROWS:
+        return verb[0] + ARROWS[way]
+    return action[:1] or "?"
+
+
 def plan_arrows(plan: Sequence[str], most: int = 40) -> str:
-    arrows = "".join(ARROWS.get(action, "?") for action in plan[:most])
+    arrows = "".join(action_mark(action) for action in plan[:most])
     return arrows + ("…" if len(plan) > most else "")
 
 
