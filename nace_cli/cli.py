@@ -135,6 +135,9 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         True, "--keep-unchanged-plans/--no-keep-unchanged-plans",
         help="Follow the last plan without a new search while its rules and the world are "
              "as it foresaw.")),
+    "cheap_ties": (bool, typer.Option(
+        True, "--cheap-ties/--no-cheap-ties",
+        help="Of plans equally short, take the one whose steps have cost fewer timesteps.")),
     "learn_no_change": (bool, typer.Option(
         True, "--learn-no-change/--no-learn-no-change",
         help="Learn from an action it has no rule for yet even when nothing changes.")),

@@ -366,3 +366,15 @@ def test_the_agent_learns_to_put_the_key_down_to_carry_the_ball():
     assert run_figure(outcome) > 0.85
     without = EvalSettings(settings.target, 1000, 1, 101, actions="moves")
     assert run_figure(evaluate_run(without, 1)) == 0.0  # without drop it never can
+
+
+def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns():
+    """A MiniGrid turn costs a timestep, a move the agent's way none extra: an agent that
+    prefers the cheaper of equally short plans finishes more episodes in the same budget."""
+    def run(cheap_ties: bool):
+        settings = EvalSettings("minigrid:MiniGrid-Empty-8x8-v0", timesteps=1000, runs=1,
+                                seed=1, config=AgentConfig(cheap_ties=cheap_ties))
+        return evaluate_run(settings, 1)
+    cheap, plain = run(True), run(False)
+    assert len(cheap.episodes) > len(plain.episodes)
+    assert run_figure(cheap) > 0.94 > run_figure(plain)

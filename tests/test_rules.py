@@ -621,6 +621,28 @@ def test_planner_finds_the_shortest_plan_to_food():
     assert final[3][4] == "x" and "f" not in "".join(final)
 
 
+def test_of_equally_short_plans_the_search_finds_the_one_that_keeps_its_way_first():
+    """With an order of actions after each action that puts going on the same way first (as
+    an agent that learned that turning costs timesteps has), the five-step plan to the food
+    turns once, not four times."""
+    text = """
+        oooooo
+        ox   o
+        o    o
+        o   fo
+        oooooo
+        """
+    belief = belief_of(text)
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING)
+    straight_on = {before: tuple(sorted(MOVES4, key=lambda a: a != before))
+                   for before in (None, *MOVES4)}
+    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                   max_states=20000, orders=straight_on, first="down")
+    turns = sum(a != b for a, b in zip(found.achieve.actions, found.achieve.actions[1:]))
+    assert len(found.achieve.actions) == 5 and turns == 1
+    assert found.achieve.actions[0] == "down"  # and it starts the way it already went
+
+
 def test_planner_goes_round_a_fence_that_costs_a_point():
     text = """
         ooooooo

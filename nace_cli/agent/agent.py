@@ -58,6 +58,10 @@ class NaceAgent:
         self.last_decision: Optional[Decision] = None
         self._applied: Optional[dict[tuple[int, int], Rule]] = None
         self._unsure: list[tuple[int, int]] = []
+        self._costs: dict[tuple[Optional[str], str], tuple[int, int]] = {}
+        """Timesteps spent and times taken, per (action before, action)."""
+        self._previous: Optional[str] = None
+        """The action taken last in this episode."""
         self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
         self._observed = 0
@@ -87,6 +91,7 @@ class NaceAgent:
         """The first observation of an episode: the map starts empty, the rules stay."""
         self.belief.forget()
         self.last_decision = None  # a plan of the last episode means nothing in this one
+        self._previous = None
         self._overdue = None
         self._expected_grid, self._applied, self._unsure, self._foreseen = None, None, [], []
         self.last_step = observe(self.belief, observation, None, None,
@@ -111,6 +116,10 @@ class NaceAgent:
             left = int(self.belief.grid.flat[self.belief.flat(was_at)])
             if left:
                 self._left_behind[left] += 1
+        if action is not None:
+            spent, times = self._costs.get((self._previous, action), (0, 0))
+            self._costs[(self._previous, action)] = (spent + observation.timesteps, times + 1)
+            self._previous = action
         self._track_gains(observation)
         self._track_focus(step)
         self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied,
@@ -304,15 +313,18 @@ class NaceAgent:
         """Search for a plan, and choose among what it found."""
         config = self.config
         caution = self.caution(predictor)
+        orders = self._cheapest_first() if config.cheap_ties else None
         found = search(predictor, start, self.spec.actions, age, config.horizon,
                        config.queue_bound, config.max_states, self.loss_steps(),
-                       caution.allows if caution is not None else None)
+                       caution.allows if caution is not None else None, orders,
+                       self._previous)
         if caution is not None and caution.refused and found.achieve is None and (
                 found.curious is None or found.curious.score >= config.curiosity_ceiling):
             # no experiment is left that can be undone: one that cannot is better than none
             # (a box is placed on its target only by a push nothing can take back)
             bold = search(predictor, start, self.spec.actions, age, config.horizon,
-                          config.queue_bound, config.max_states, self.loss_steps())
+                          config.queue_bound, config.max_states, self.loss_steps(),
+                          orders=orders, first=self._previous)
             if bold.achieve is not None or (
                     bold.curious is not None and bold.curious.score < config.curiosity_ceiling):
                 found = bold
@@ -322,6 +334,22 @@ class NaceAgent:
         elif behaviour == "ACHIEVE":
             plan = self._keep_achieving(plan, predictor, start)
         return behaviour, plan, found.states
+
+    def _cheapest_first(self) -> dict[Optional[str], tuple[str, ...]]:
+        """For each action before (None: none yet this episode), the actions from the fewest
+        timesteps they took after it to the most; a pair not tried yet counts as the mean of
+        all, and ties keep the environment's order."""
+        actions = self.spec.actions
+        costs = self._costs
+        total = sum(spent for spent, _ in costs.values())
+        count = sum(times for _, times in costs.values())
+        usual = total / count if count else 1.0
+
+        def cost(before: Optional[str], action: str) -> float:
+            spent, times = costs.get((before, action), (0, 0))
+            return spent / times if times else usual
+        return {before: tuple(sorted(actions, key=lambda action: cost(before, action)))
+                for before in (None, *actions)}
 
     def caution(self, predictor: Predictor) -> Optional[Caution]:
         """What tells the planner a step moves an object for good (``caution.py``); None

@@ -53,6 +53,11 @@ class AgentConfig:
     keep_unchanged_plans: bool = True
     """Go on with the last plan without searching again while nothing it rested on has
     changed: the rules are the same, and the world is exactly as the plan foresaw."""
+    cheap_ties: bool = True
+    """Of plans equally short, prefer the one whose steps have cost fewer environment
+    timesteps after the step before them (on MiniGrid, a move the way the agent already faces
+    costs one timestep, a turn about three); where every step costs the same, as on the
+    shipped levels, nothing changes."""
     learn_no_change: bool = True
     """An action done facing a way (``drop-left``) with no rule yet for what it does to the
     agent (with what it carries) is learned from even when nothing changes: the agent's cell
@@ -93,6 +98,7 @@ PAPER_SETTINGS = {
     "behind_blockers": False,
     "keep_unchanged_plans": False,
     "learn_no_change": False,
+    "cheap_ties": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 

@@ -41,25 +41,29 @@ class SearchResult:
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            age: Callable[[Prediction], int], horizon: int, queue_bound: int,
            max_states: int, loss_steps: float = 0.0,
-           allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None
-           ) -> SearchResult:
+           allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None,
+           orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
+           first: Optional[str] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
     :func:`shortcut`. ``allows(state, predicted, action)``, where given, is asked of every
-    certain step that brings no gain; the search goes on from no state it refuses."""
+    certain step that brings no gain; the search goes on from no state it refuses.
+    ``orders``, where given, is the order to try the actions in after each action (after
+    ``first`` at the start): of plans equally short, the search finds first the one whose
+    steps come first in those orders."""
     collecting = gc.isenabled()
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows)
+                       loss_steps, allows, orders, first)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows) -> SearchResult:
+            allows, orders, first) -> SearchResult:
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
@@ -68,7 +72,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
         state, path = queue.popleft()
         if len(path) >= horizon:
             continue
-        for action in actions:
+        for action in actions if orders is None else orders[path[-1] if path else first]:
             predicted = predictor.predict(state.cells, state.anchors, state.inventory, action)
             if predicted is None:
                 continue
