@@ -14,7 +14,7 @@ from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledg
 from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
 from nace_cli.agent.predictor import Prediction, Predictor, signature
-from nace_cli.agent.rules import Rule, direction_word
+from nace_cli.agent.rules import Rule, direction_word, faces_a_way
 from nace_cli.agent.state import PAD, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
 
@@ -218,7 +218,7 @@ class NaceAgent:
         if action not in self.spec.actions:
             raise ValueError(f"unknown action {action!r}")
         expected = self.imagine(action)
-        self._remember_expectation(expected, action, self.predictor())
+        self._remember_expectation(expected, action, self.model()[0])
         certainty = expected.certainty if expected is not None else 1.0
         decision = Decision(action, MANUAL, (action,), expected, expected, certainty, 0)
         self.last_decision = decision
@@ -443,8 +443,7 @@ class NaceAgent:
             self._applied, self._unsure, self._foreseen = None, [], []
         else:
             self._expect(expected)
-        toward = direction_word(action)
-        if self.config.learn_no_change and toward is not None and action not in DIRECTION \
+        if self.config.learn_no_change and faces_a_way(action) \
                 and not predictor.knows(action, self.belief.inventory):
             # an action done facing a way (put down to the left) that no rule says anything
             # of yet, under what the agent carries: whatever follows is news, a step that
@@ -452,7 +451,7 @@ class NaceAgent:
             # cell and the one it acts toward are taken in as if mispredicted. A move needs
             # none of this: it has a rule from its first step that went anywhere
             row, col = self.belief.agent
-            drow, dcol = DIRECTION[toward]
+            drow, dcol = DIRECTION[direction_word(action)]
             self._unsure = self._unsure + [
                 cell for cell in ((row, col), (row + drow, col + dcol))
                 if cell not in self._unsure]

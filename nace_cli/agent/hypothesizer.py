@@ -10,7 +10,7 @@ import numpy as np
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.observer import StepChanges
-from nace_cli.agent.rules import MOVES, Evidence, Rule, direction_word
+from nace_cli.agent.rules import MOVES, Evidence, Rule, direction_word, faces_a_way
 from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
@@ -180,7 +180,7 @@ class Hypothesizer:
         An action done facing a way (``drop-left``) is none of those: what it does depends on
         the way it faces, not on where the agent ends up."""
         if agent_glyph is None or len(rule.conditions) != 2 or rule.where is not None \
-                or _faces(rule.action):
+                or faces_a_way(rule.action):
             return []
         at = [(dr, dc) for dr, dc, v in rule.conditions if v == agent_glyph]
         other = [c for c in rule.conditions if c[2] != agent_glyph]
@@ -193,7 +193,7 @@ class Hypothesizer:
             step = DIRECTION.get(action, (0, 0))
             start = (end[0] - step[0], end[1] - step[1])
             if action != rule.action and start != (0, 0) and within_reach(*start) \
-                    and not _faces(action):
+                    and not faces_a_way(action):
                 conditions = tuple(sorted([(start[0], start[1], agent_glyph), other[0]]))
                 variants.append(Rule(action, rule.inventory, conditions, rule.result,
                                      rule.reward, rule.inventory_after))
@@ -449,11 +449,6 @@ class Hypothesizer:
                 for action in self.actions:
                     if action != rule.action:
                         knowledge.add(rule.for_action(action), observed=False)
-
-
-def _faces(action: str) -> bool:
-    """Whether the action is done facing a direction without moving there (``drop-left``)."""
-    return action not in DIRECTION and direction_word(action) is not None
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:

@@ -25,6 +25,11 @@ def direction_word(action: str) -> Optional[str]:
     return word if dash and word in AXIS else None
 
 
+def faces_a_way(action: str) -> bool:
+    """Whether the action is done facing a direction without moving there (``drop-left``)."""
+    return action not in AXIS and direction_word(action) is not None
+
+
 def turned(action: str) -> str:
     """The same action a quarter turn clockwise: ``right`` becomes ``down``, ``drop-right``
     ``drop-down``; an action named after no direction stays as it is."""
