@@ -18,6 +18,9 @@ class EnvSpec:
 
     name: str
     actions: tuple[str, ...]
+    """The action names. ``left``, ``right``, ``up`` and ``down`` move that way; an action
+    named ``VERB-DIRECTION`` (``drop-left``) is done facing that way without moving there.
+    Agents may read the direction in a name (``agent.rules.direction_word``), never the verb."""
     value_names: tuple[str, ...]
     """Names of the values vector: the score first, then inventory items."""
     map_shape: tuple[int, int]
