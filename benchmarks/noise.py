@@ -5,12 +5,17 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
     python benchmarks/noise.py                                  # slippery 0 0.1 0.2 0.3
     python benchmarks/noise.py --thresholds 0.5 0.6 0.7 --slippery 0 0.1 0.2
     python benchmarks/noise.py --levels food soccer --envs     # levels only
+    python benchmarks/noise.py --fixed --thresholds 0.5 0.6 0.7  # against fixed thresholds
 
 Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
 brackets, and steps per second; each slippery column also gives the share of the noise-free
 mean. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs of
 ``--timesteps`` timesteps (the mean episode reward of the second half), its worst run, and the
 wall time of the evaluation.
+
+``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
+noise (explaining slips, rival evidence, doubt under noise), so that a fixed threshold is all
+it has, as in the paper; the rows ``agent`` are the agent as it is.
 """
 
 from __future__ import annotations
@@ -29,14 +34,20 @@ from nace_cli.world.simulator import GridWorld
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
+NOISE_MECHANISMS = ("explain_slips", "rival_evidence", "doubt_under_noise")
+"""What the agent does about noise; ``--fixed`` turns it off."""
 
 
-def level_run(job: tuple[str, int, int, float, float]) -> tuple[tuple, int, float]:
-    level, seed, steps, slippery, threshold = job
+def config(variant: str, threshold: float) -> AgentConfig:
+    off = {name: False for name in NOISE_MECHANISMS} if variant == "fixed" else {}
+    return AgentConfig(threshold=threshold, **off)
+
+
+def level_run(job: tuple[str, int, int, float, float, str]) -> tuple[tuple, int, float]:
+    level, seed, steps, slippery, threshold, variant = job
     env = GridWorld(resolve_level(level), slippery=slippery or None)
-    result = run(env, NaceAgent(env.spec, AgentConfig(threshold=threshold), seed=seed),
-                 steps, seed)
-    return (level, slippery, threshold), result.score, result.steps / result.seconds
+    result = run(env, NaceAgent(env.spec, config(variant, threshold), seed=seed), steps, seed)
+    return (level, slippery, threshold, variant), result.score, result.steps / result.seconds
 
 
 def main(argv: list[str]) -> int:
@@ -51,45 +62,50 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--runs", type=int, default=10)
     parser.add_argument("--timesteps", type=int, default=1000)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--fixed", action="store_true",
+                        help="also each threshold without the agent's noise mechanisms")
     args = parser.parse_args(argv)
     noises = args.slippery
+    rows = [(t, v) for t in args.thresholds for v in (("fixed", "agent") if args.fixed
+                                                       else ("agent",))]
     columns = "".join(f"{'slippery ' + format(p, 'g'):>26}" for p in noises)
     if args.levels:
-        jobs = [(level, seed, args.steps, p, t) for level in args.levels
-                for t in args.thresholds for p in noises for seed in args.seeds]
+        jobs = [(level, seed, args.steps, p, t, v) for level in args.levels
+                for t, v in rows for p in noises for seed in args.seeds]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(level_run, jobs))
         print(f"levels: {args.steps} steps, seeds {' '.join(map(str, args.seeds))}; mean score "
               f"(worst seed) share of the noise-free mean, steps/s")
-        print(f"{'level':16} {'threshold':>9}{columns}")
+        print(f"{'level':16} {'threshold':>9} {'':6}{columns}")
         for level in args.levels:
-            for t in args.thresholds:
+            for t, v in rows:
                 cells, clean = [], None
                 for p in noises:
-                    runs = [(score, rate) for key, score, rate in done if key == (level, p, t)]
+                    runs = [(score, rate) for key, score, rate in done
+                            if key == (level, p, t, v)]
                     mean = statistics.mean(score for score, _ in runs)
                     clean = mean if p == 0 else clean
                     share = f"{mean / clean:4.0%}" if clean and p else "    "
                     rate = statistics.median(rate for _, rate in runs)
                     worst = min(score for score, _ in runs)
                     cells.append(f"{mean:8.1f} ({worst:3d}) {share} {rate:6.0f}")
-                print(f"{level:16} {t:9.2f}" + "".join(f"{cell:>26}" for cell in cells),
+                print(f"{level:16} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells),
                       flush=True)
     if args.envs:
         from nace_cli.study.evaluation import EvalSettings, run_evaluation
 
         print(f"\nMiniGrid: {args.runs} runs x {args.timesteps} timesteps; mean (worst run), "
               f"wall s")
-        print(f"{'environment':26} {'threshold':>9}{columns}")
+        print(f"{'environment':26} {'threshold':>9} {'':6}{columns}")
         for env_id in args.envs:
-            for t in args.thresholds:
+            for t, v in rows:
                 cells = []
                 for p in noises:
                     settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, 1,
-                                            AgentConfig(threshold=t), p or None)
+                                            config(v, t), p or None)
                     s = run_evaluation(settings, jobs=args.jobs).summary
                     cells.append(f"{s.mean:6.3f} ({min(s.per_run):5.3f}) {s.seconds:7.1f}")
-                print(f"{env_id:26} {t:9.2f}" + "".join(f"{cell:>26}" for cell in cells),
+                print(f"{env_id:26} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells),
                       flush=True)
     return 0
 

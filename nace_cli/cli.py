@@ -141,6 +141,20 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
     "learn_no_change": (bool, typer.Option(
         True, "--learn-no-change/--no-learn-no-change",
         help="Learn from an action it has no rule for yet even when nothing changes.")),
+    "rival_evidence": (bool, typer.Option(
+        True, "--rival-evidence/--no-rival-evidence",
+        help="A new rule starts with its rivals' confirmations as evidence against it.")),
+    "explain_slips": (bool, typer.Option(
+        True, "--explain-slips/--no-explain-slips",
+        help="Learn nothing from a step that went as another action would have made it go.")),
+    "doubt_under_noise": (bool, typer.Option(
+        True, "--doubt-under-noise/--no-doubt-under-noise",
+        help="Once slips are seen, rely on a rule only when its confirmations cannot all be "
+             "slips (see --fluke-odds).")),
+    "fluke_odds": (float, typer.Option(
+        AgentConfig.fluke_odds, min=0.0, max=1.0,
+        help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
+             "confirmations were slips.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
     "action_independence": (Optional[bool], typer.Option(

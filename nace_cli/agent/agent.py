@@ -10,12 +10,12 @@ import numpy as np
 
 from nace_cli.agent.caution import Caution
 from nace_cli.agent.config import AgentConfig
-from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledge
+from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledge, StepLearning
 from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
 from nace_cli.agent.predictor import Prediction, Predictor, signature
 from nace_cli.agent.rules import Rule, direction_word, faces_a_way
-from nace_cli.agent.state import PAD, Belief, Codebook
+from nace_cli.agent.state import PAD, UNKNOWN, Belief, Codebook
 from nace_cli.world.env import EnvSpec, Observation
 
 BEHAVIOURS = ("ACHIEVE", "CURIOUS", "EXPLORE", "BABBLE")
@@ -55,12 +55,18 @@ class NaceAgent:
                         else config.action_independence)
         self.hypothesizer = Hypothesizer(config, spec.actions, rotations, independence)
         self.last_step: Optional[StepChanges] = None
+        self.slipped: Optional[str] = None
+        """The action the last step went as, where it went as another action certainly would
+        and not as the chosen one certainly would (with ``explain_slips``)."""
         self.last_decision: Optional[Decision] = None
         self._applied: Optional[dict[tuple[int, int], Rule]] = None
         self._unsure: list[tuple[int, int]] = []
         self._costs: dict[tuple[Optional[str], str], tuple[int, int]] = {}
         """Timesteps spent and times taken, per (action before, action)."""
         self._previous: Optional[str] = None
+        self._checked = self._slips = 0
+        """Steps whose outcome was compared with the other actions' predictions, and those of
+        them that went as another action would have made them go: the slips seen."""
         """The action taken last in this episode."""
         self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
@@ -104,28 +110,78 @@ class NaceAgent:
         action = self.last_decision.action if self.last_decision else None
         was_at = self.belief.agent
         entered = int(self.belief.grid.flat[self.belief.flat(observation.agent)])
+        decided_with = self._model if self._model is not None and \
+            self._model[0] == self._observed else None
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        self.slipped = None
+        if self.config.explain_slips and decided_with is not None and \
+                self.last_decision.expected is not None:
+            self.slipped = self._other_action_seen(step, decided_with[1], decided_with[2])
+            self._checked += 1
+            self._slips += self.slipped is not None
+        # a slip: the step went as another action would have made it go, not as the chosen
+        # one; it says nothing of what the chosen action does, so nothing is learned of it
+        learning = action is not None and self.slipped is None
         if observation.agent != was_at:
             shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
-            if action is not None and abs(shift[0]) + abs(shift[1]) == 1:
+            if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
             if entered:
                 self._stand_on.add(entered)
             left = int(self.belief.grid.flat[self.belief.flat(was_at)])
             if left:
                 self._left_behind[left] += 1
-        if action is not None:
+        if learning:
             spent, times = self._costs.get((self._previous, action), (0, 0))
             self._costs[(self._previous, action)] = (spent + observation.timesteps, times + 1)
+        if action is not None:
             self._previous = action
         self._track_gains(observation)
         self._track_focus(step)
-        self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus, self._applied,
-                                self._floor())
+        if learning:
+            self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
+            self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus,
+                                    self._applied, self._floor())
+        else:
+            self.knowledge.last_step = StepLearning()
         self.last_step = step
         return step
+
+    def _other_action_seen(self, step: StepChanges, predictor: Predictor,
+                           start: Prediction) -> Optional[str]:
+        """The action the step went as, where the chosen action's prediction failed about the
+        agent itself and another action's prediction from the same state came true on every
+        cell seen, changing one of the cells that failed; None where there is none."""
+        expected = self.last_decision.expected if self.last_decision else None
+        if expected is None or self._expected_grid is None:
+            return None
+        attended = step.attended
+        inner = (slice(PAD, PAD + attended.shape[0]), slice(PAD, PAD + attended.shape[1]))
+        seen = step.after[inner]
+        shape = self.belief.grid.shape
+        unflat = self.belief.unflat
+        chosen = self._expected_grid[inner]
+        failed = attended & (chosen != UNKNOWN) & (chosen != seen)
+        me = self.codebook.codes.get(self.focus.value or "")
+        about_me = failed & ((chosen == me) | (seen == me))
+        if not about_me.any() and expected.reward == step.reward and \
+                expected.inventory == step.inventory_after:
+            return None  # what the agent did went as foreseen (a cat may not have)
+        for other in self.spec.actions:
+            if other == step.action:
+                continue
+            predicted = predictor.predict(start.cells, start.anchors, start.inventory, other)
+            if predicted is None or predicted.reward != step.reward or \
+                    predicted.inventory != step.inventory_after:
+                continue
+            grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(shape)[inner]
+            known = attended & (grid != UNKNOWN)
+            if np.array_equal(grid[known], seen[known]) and any(
+                    known[unflat(cell)] and failed[unflat(cell)] for cell in predicted.changed):
+                return other
+        return None
 
     def _track_gains(self, observation: Observation) -> None:
         """The reward rate, the last gain, whether plans to a gain are overdue, and whether a
@@ -162,8 +218,9 @@ class NaceAgent:
                 objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
         self_code = codes.get(self.focus.value or "")
         config = self.config
+        doubtful = self._doubtful(rules)
         made_of = signature(rules, codes, frozenset(focus_codes), objective, self_code,
-                            config.world_curiosity, config.encounter_curiosity)
+                            config.world_curiosity, config.encounter_curiosity, doubtful)
         if self._predictor is not None and self._predictor.signature == made_of:
             self._predictor.remember = True  # the rules hold still: its searches repeat
             return self._predictor  # it predicts what a new one would, and remembers more
@@ -171,8 +228,31 @@ class NaceAgent:
                                     objective, where=self.belief.flat, self_code=self_code,
                                     world_curiosity=config.world_curiosity,
                                     encounter_curiosity=config.encounter_curiosity,
-                                    made_of=made_of)
+                                    made_of=made_of, doubtful=doubtful)
         return self._predictor
+
+    def confirmations_needed(self) -> int:
+        """How often a rule must have come true before the agent relies on it for certain:
+        once in a world that has never been seen to slip; under slips seen at a rate ``p``, as
+        often as it takes for ``p`` to that power (the odds that every confirmation was a
+        slip) to fall to ``fluke_odds``."""
+        if not self.config.doubt_under_noise or self._slips == 0:
+            return 1
+        rate = self._slips / self._checked
+        needed = 1
+        while rate ** needed > self.config.fluke_odds and needed < self.config.evidence_cap:
+            needed += 1
+        return needed
+
+    def _doubtful(self, rules: list[tuple[Rule, float]]) -> Optional[dict[Rule, float]]:
+        """The rules confirmed too seldom to be relied on for certain, each with its truth
+        expectation: the most certain a prediction by it can be."""
+        needed = self.confirmations_needed()
+        if needed <= 1:
+            return None
+        evidence, relied = self.knowledge.rules, self.knowledge.relied
+        return {rule: expectation for rule, expectation in rules
+                if max(evidence[rule].positive, 1 + relied.get(rule, 0)) < needed} or None
 
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""

@@ -63,6 +63,22 @@ class AgentConfig:
     agent (with what it carries) is learned from even when nothing changes: the agent's cell
     and the one it acts toward count as mispredicted, so a put-down against a wall teaches
     that it does nothing there. Moves are left as they were."""
+    rival_evidence: bool = True
+    """Once slips have been seen (``explain_slips``), a new rule starts with the
+    confirmations of its rivals (same preconditions and action, another outcome) as evidence
+    against it, so that one surprise does not outweigh what was seen before. In a world seen
+    never to slip the newest observation wins, as in the paper: there a rival means that
+    something has changed."""
+    explain_slips: bool = True
+    """A step that went exactly as another action certainly would have made it go, and not
+    as the chosen action certainly would, is taken for a slip (the world did something else
+    than asked) and nothing is learned from it about the chosen action."""
+    doubt_under_noise: bool = True
+    """Once slips have been seen, a rule counts as certain only when it has come true often
+    enough that all of its confirmations being slips is as unlikely as ``fluke_odds``; until
+    then what it foresees is unsure, so the agent goes and checks it."""
+    fluke_odds: float = 0.05
+    """See ``doubt_under_noise``."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None
@@ -99,6 +115,9 @@ PAPER_SETTINGS = {
     "keep_unchanged_plans": False,
     "learn_no_change": False,
     "cheap_ties": False,
+    "explain_slips": False,
+    "rival_evidence": False,
+    "doubt_under_noise": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 

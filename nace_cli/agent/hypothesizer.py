@@ -87,12 +87,18 @@ class Knowledge:
     observed again they come back with the evidence they had."""
     last_step: StepLearning = field(default_factory=StepLearning)
     """What the last step made, confirmed, contradicted and forgot."""
+    relied: dict[Rule, int] = field(default_factory=dict)
+    """How often each rule was used for the agent's own prediction and came true at its cell,
+    whether or not that cell changed (a wall that stopped the agent, as foreseen)."""
     losses_end_episodes: bool = False
     """A loss has ended an episode (lava): then no loss is a price worth paying."""
 
-    def add(self, rule: Rule, observed: bool = True, cap: int = 20) -> bool:
+    def add(self, rule: Rule, observed: bool = True, cap: int = 20,
+            rivals_count: bool = False) -> bool:
         """Make ``rule`` (one positive observation), unless it exists; ``observed`` is False for
-        derived variants."""
+        derived variants. With ``rivals_count``, a new rule starts with the evidence of its
+        rivals (same cause, another outcome) as evidence against it: every time they were
+        seen to come true, the same situation had an outcome other than this rule's."""
         if rule in self.rules:
             return False
         old = self.forgotten.pop(rule, None)
@@ -103,7 +109,12 @@ class Knowledge:
             old.add(True, cap)
             self.rules[rule] = old
         else:
-            self.rules[rule] = Evidence(1, 0)
+            against = 0
+            if rivals_count:
+                cause = rule.same_cause()
+                against = sum(e.positive for r, e in self.rules.items()
+                              if r.same_cause() == cause)
+            self.rules[rule] = Evidence(1, min(against, cap - 1))
         if observed:
             self.last_step.made.append(rule)
         else:
@@ -144,6 +155,9 @@ class Hypothesizer:
         self.actions = actions
         self.rotations = rotations and all(a in actions for a in MOVES)
         self.independence = independence
+        self.rivals_count = False
+        """Whether a new rule starts with its rivals' confirmations against it: set by the
+        agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
@@ -154,6 +168,8 @@ class Hypothesizer:
         if step.action is None:
             return
         self._weigh(knowledge, step, codebook)
+        if applied:
+            self._count_relied(knowledge, step, codebook, applied)
         agent_glyph = focus.value
         made: list[tuple[tuple[int, int], Rule]] = []
         for cluster in self._clusters(step, codebook, focus, agent_glyph, floor):
@@ -170,7 +186,7 @@ class Hypothesizer:
             self._add_with_variants(knowledge, rule, agent_glyph)
             if step.values_before != step.values_after:
                 for variant in self._same_destination(rule, agent_glyph):
-                    knowledge.add(variant, observed=False)
+                    knowledge.add(variant, observed=False, rivals_count=self.rivals_count)
         knowledge.forget_refuted(self.config.forget_below)
 
     def _same_destination(self, rule: Rule, agent_glyph: Optional[str]) -> list[Rule]:
@@ -232,6 +248,17 @@ class Hypothesizer:
                 knowledge.last_step.contradicted.add(rule)
             elif rights:
                 knowledge.last_step.confirmed.add(rule)
+
+    @staticmethod
+    def _count_relied(knowledge: Knowledge, step: StepChanges, codebook: Codebook,
+                      applied: dict[tuple[int, int], Rule]) -> None:
+        relied = knowledge.relied
+        after = step.after
+        for cell, rule in applied.items():
+            if rule in knowledge.rules and step.attended[cell] and \
+                    int(after[PAD + cell[0], PAD + cell[1]]) == codebook.codes.get(rule.result) \
+                    and rule.reward == step.reward and rule.inventory_after == step.inventory_after:
+                relied[rule] = relied.get(rule, 0) + 1
 
     @staticmethod
     def _matches(rule: Rule, grid: np.ndarray, attended: np.ndarray,
@@ -436,19 +463,20 @@ class Hypothesizer:
         if agent_glyph is not None and rule.involves(agent_glyph):
             if not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
                 return
-            knowledge.add(rule, cap=cap)
+            knowledge.add(rule, cap=cap, rivals_count=self.rivals_count)
             if self.rotations and direction_word(rule.action) and rule.where is None:
                 variant = rule
                 for _ in range(3):
                     variant = variant.rotated()
                     if variant.action in self.actions:
-                        knowledge.add(variant, observed=False)
+                        knowledge.add(variant, observed=False, rivals_count=self.rivals_count)
         else:
-            knowledge.add(rule, cap=cap)
+            knowledge.add(rule, cap=cap, rivals_count=self.rivals_count)
             if self.independence:
                 for action in self.actions:
                     if action != rule.action:
-                        knowledge.add(rule.for_action(action), observed=False)
+                        knowledge.add(rule.for_action(action), observed=False,
+                                       rivals_count=self.rivals_count)
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:

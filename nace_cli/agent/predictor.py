@@ -46,6 +46,9 @@ class CompiledRule:
     sources: tuple[tuple[int, int], ...] = ()
     """For rules not about the agent that bring an object into their cell: where it comes
     from (the cat above a cell a cat walks into)."""
+    doubt: float = 1.0
+    """The most certain a prediction by this rule can be: below 1 for a rule confirmed too
+    seldom to rule out that its confirmations were all slips."""
     inert: bool = False
     """The rule foresees only that a cell other than the agent's stays as it is (a wall the
     agent walks away from): it can keep a guess off its own cell, but it says nothing about
@@ -101,13 +104,15 @@ def _split(flat: int, width: int) -> tuple[int, int]:
 
 
 def signature(rules: list[tuple[Rule, float]], codes: dict[str, int], focus_codes: frozenset,
-              objective, self_code, world_curiosity: bool, encounter_curiosity: bool) -> tuple:
+              objective, self_code, world_curiosity: bool, encounter_curiosity: bool,
+              doubtful: Optional[dict[Rule, float]] = None) -> tuple:
     """What a predictor's predictions depend on: ``(rule set, order of expectations)``, where
-    the rule set also holds the glyphs known, the focus values and the objective.
-    Expectations matter only through their order, which breaks ties between rules."""
+    the rule set also holds the glyphs known, the focus values, the objective and the rules
+    in doubt. Expectations matter only through their order, which breaks ties between rules."""
     ranks = {value: rank for rank, value in enumerate(sorted({e for _, e in rules}))}
+    doubts = tuple(sorted(doubtful.items())) if doubtful else ()
     return ((tuple(rule for rule, _ in rules), len(codes), focus_codes, objective, self_code,
-             world_curiosity, encounter_curiosity), tuple(ranks[e] for _, e in rules))
+             world_curiosity, encounter_curiosity, doubts), tuple(ranks[e] for _, e in rules))
 
 
 class Prediction:
@@ -156,7 +161,10 @@ class Predictor:
                  objective: Optional[tuple[int, int, int]] = None,
                  where: Optional[Callable] = None, self_code: Optional[int] = None,
                  world_curiosity: bool = False, encounter_curiosity: bool = False,
-                 made_of: Optional[tuple] = None) -> None:
+                 made_of: Optional[tuple] = None,
+                 doubtful: Optional[dict[Rule, float]] = None) -> None:
+        """``doubtful`` maps rules to the most certain a prediction by them can be (see
+        ``CompiledRule.doubt``)."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -166,6 +174,8 @@ class Predictor:
             compiled = self._compile(rule, order, expectation, codes, where)
             if compiled is None:
                 continue
+            if doubtful and rule in doubtful:
+                compiled = replace(compiled, doubt=doubtful[rule])
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             # a rule about the agent is attended where the agent is; others where their
             # focus objects are, and only where their own cell holds what they need: the
@@ -193,7 +203,7 @@ class Predictor:
                 group.freeze()
         self.signature = made_of if made_of is not None else signature(
             rules, codes, self.focus_codes, objective, self_code, world_curiosity,
-            encounter_curiosity)
+            encounter_curiosity, doubtful)
         """All the predictions rest on (:func:`signature`): two predictors of one signature
         predict the same."""
         self.positional = any(rule.where is not None for rule, _ in rules)
@@ -280,8 +290,10 @@ class Predictor:
         changed = []
         certainty = 1.0
         for cell, (rank, compiled, counts) in best.items():
-            if counts and rank[0] < certainty:
-                certainty = rank[0]
+            if counts:
+                score = rank[0] if rank[0] < compiled.doubt else compiled.doubt
+                if score < certainty:
+                    certainty = score
             if new[cell] != compiled.result:
                 new[cell] = compiled.result
                 changed.append(cell)

@@ -1,0 +1,145 @@
+"""Learning under action noise (docs/agent.md, "Under action noise"): rival evidence, slips
+explained by another action, and doubt of rules confirmed too seldom once slips are seen."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional
+
+import pytest
+
+from nace_cli.agent.agent import NaceAgent
+from nace_cli.agent.config import AgentConfig
+from nace_cli.agent.hypothesizer import Knowledge
+from nace_cli.agent.predictor import Predictor
+from nace_cli.agent.rules import Evidence, Rule
+from nace_cli.runner import AgentRun
+from nace_cli.world.env import Observation
+from nace_cli.world.level import parse_level
+from nace_cli.world.simulator import GridWorld
+
+OPEN_FIELD = """\
+name: field
+map:
+oooooooooo
+o        o
+o        o
+o   x    o
+o        o
+o        o
+oooooooooo
+"""
+
+
+def field() -> GridWorld:
+    return GridWorld(parse_level(OPEN_FIELD))
+
+
+class Slipping:
+    """An environment that does ``instead`` when told ``asked``, on the steps listed."""
+
+    def __init__(self, env: GridWorld, asked: str, instead: str, steps: set[int]) -> None:
+        self.env, self.asked, self.instead, self.steps = env, asked, instead, steps
+        self.spec = env.spec
+        self.count = 0
+
+    def reset(self, seed: Optional[int] = None) -> Observation:
+        return self.env.reset(seed)
+
+    def step(self, action: str) -> Observation:
+        self.count += 1
+        if self.count in self.steps and action == self.asked:
+            action = self.instead
+        return self.env.step(action)
+
+
+def moved_left_on(rule: Rule) -> bool:
+    """Whether the rule says that moving right brings the agent into the cell on its left."""
+    return rule.action == "right" and rule.result == "x" and (0, 1, "x") in rule.conditions
+
+
+def walk(config: AgentConfig, slip_at: set[int]) -> tuple[NaceAgent, list[Optional[str]]]:
+    """Twelve steps on the open field, asking for right, left, up and down in turn; on the
+    steps in ``slip_at`` the world moves the agent left where it was asked to go right."""
+    env = Slipping(field(), "right", "left", slip_at)
+    agent = NaceAgent(env.spec, config, seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    slipped = []
+    for number in range(12):
+        stepper.step(("right", "left", "up", "down")[number % 4])
+        slipped.append(agent.slipped)
+    return agent, slipped
+
+
+def test_a_step_that_went_as_another_action_would_is_a_slip_and_teaches_nothing():
+    agent, slipped = walk(AgentConfig(), slip_at={9})
+    assert slipped[8] == "left"
+    assert [s for s in slipped if s is not None] == ["left"]
+    assert not any(moved_left_on(rule) for rule in agent.knowledge.rules)
+
+
+def test_without_explaining_slips_the_slip_becomes_a_rule():
+    agent, slipped = walk(AgentConfig(explain_slips=False), slip_at={9})
+    assert slipped == [None] * 12
+    assert any(moved_left_on(rule) for rule in agent.knowledge.rules)
+
+
+def test_a_deterministic_world_shows_no_slips_and_needs_one_confirmation():
+    agent, slipped = walk(AgentConfig(), slip_at=set())
+    assert slipped == [None] * 12
+    assert agent.confirmations_needed() == 1
+
+
+def test_once_slips_are_seen_a_rule_must_come_true_more_than_once():
+    env = GridWorld(parse_level(OPEN_FIELD), slippery=0.3)
+    agent = NaceAgent(env.spec, AgentConfig(), seed=3)
+    AgentRun(env, agent, seed=3).run(150)
+    assert agent._slips > 0
+    assert agent.confirmations_needed() >= 2
+    assert NaceAgent(env.spec, AgentConfig(doubt_under_noise=False)).confirmations_needed() == 1
+
+
+def test_a_prediction_by_a_rule_in_doubt_is_unsure():
+    from nace_cli.agent.state import Belief, Codebook
+    from tests.test_mechanisms import seen
+    belief = Belief((3, 5), Codebook())
+    seen(belief, """
+        ooooo
+        o x o
+        ooooo""", (1, 2))
+    codes = belief.codebook.codes
+    step_right = [(Rule("right", (), ((0, -1, "x"), (0, 0, " ")), "x", 0, ()), 0.75),
+                  (Rule("right", (), ((0, 0, "x"), (0, 1, " ")), " ", 0, ()), 0.75)]
+    start_cells = belief.cells()
+    anchors = (belief.flat((1, 2)),)
+
+    def certainty(doubtful) -> float:
+        predictor = Predictor(step_right, codes, belief.padded_width, [codes["x"]],
+                              where=belief.flat, self_code=codes["x"], doubtful=doubtful)
+        return predictor.predict(start_cells, anchors, (), "right").certainty
+
+    assert certainty(None) == 1.0
+    assert certainty({step_right[0][0]: 0.75}) == 0.75
+
+
+def test_a_new_rule_starts_with_its_rivals_confirmations_against_it():
+    moves = Rule("right", (), ((0, -1, "x"), (0, 0, " ")), "x", 0, ())
+    stays = dataclasses.replace(moves, result=" ")
+    config = AgentConfig()
+    for counted, used in ((True, moves), (False, stays)):
+        knowledge = Knowledge()
+        knowledge.rules[moves] = Evidence(2, 1)  # two steps right, and one slip against it
+        knowledge.add(stays, rivals_count=counted)
+        assert knowledge.rules[stays] == (Evidence(1, 2) if counted else Evidence(1, 0))
+        assert [rule for rule, _ in knowledge.usable(config, None, False)] == [used]
+
+
+def test_empty_16x16_is_solved_with_one_action_in_five_replaced():
+    """The paper's agent fails here in every episode (Appendix A); this one gets within a few
+    percent of the noise-free figure in each of these runs."""
+    pytest.importorskip("minigrid")
+    from nace_cli.study.evaluation import EvalSettings, evaluate, summarise
+    settings = EvalSettings("minigrid:MiniGrid-Empty-16x16-v0", timesteps=1000, runs=3, seed=1,
+                            slippery=0.2)
+    summary = summarise(settings, evaluate(settings, jobs=2), 0.0)
+    assert min(summary.per_run) >= 0.9
