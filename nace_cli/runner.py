@@ -51,6 +51,9 @@ class RunResult:
     objectives: int = 0
     """Times the level's objective arrangement came about (the cup above the table)."""
     interrupted: bool = False
+    slips: int = 0
+    """Steps the agent took for slips: they went as another action would have made them go
+    (``AgentConfig.explain_slips``), and it learned nothing from them."""
 
     @property
     def steps_per_second(self) -> float:
@@ -127,6 +130,7 @@ class AgentRun:
         observation = env.step(decision.action)
         agent.learn(observation)
         number = result.count(decision.behaviour, observation, env.spec.value_names)
+        result.slips += agent.slipped is not None
         self._episode_score = observation.values[0]
         total = self.score
         self._note(number, decision, observation)
@@ -153,6 +157,9 @@ class AgentRun:
             log.append(f"step {number}: reward {observation.reward:+d}")
         for event in observation.events:
             log.append(f"step {number}: {event}")
+        if self.agent.slipped is not None:
+            log.append(f"step {number}: went as {self.agent.slipped} would have gone: taken "
+                       "for a slip, nothing learned")
         learned = self.agent.knowledge.last_step
         used = set(self.agent.applied_rules())
         failed = [rule for rule in learned.contradicted if rule in used]
@@ -225,4 +232,5 @@ def summary(result: RunResult, rules: int) -> dict:
         "first_event_step": dict(result.first_event_step),
         "slowest_step_seconds": round(result.slowest_step, 4),
         "interrupted": result.interrupted,
+        "slips": result.slips,
     }

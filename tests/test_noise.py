@@ -143,3 +143,18 @@ def test_empty_16x16_is_solved_with_one_action_in_five_replaced():
                             slippery=0.2)
     summary = summarise(settings, evaluate(settings, jobs=2), 0.0)
     assert min(summary.per_run) >= 0.9
+
+
+def test_run_counts_the_slips_it_took_and_a_world_without_noise_has_none(nace):
+    import json
+    figures = {}
+    for slippery in ("0", "0.3"):
+        result = nace("run", "food", "--steps", "150", "--seed", "2", "--slippery", slippery,
+                      "--json", "--no-save")
+        assert result.exit_code == 0, result.output
+        figures[slippery] = json.loads(result.stdout.strip())
+    assert figures["0"]["slips"] == 0
+    assert figures["0.3"]["slips"] > 5
+    without = nace("run", "food", "--steps", "150", "--seed", "2", "--slippery", "0.3",
+                   "--json", "--no-save", "--no-explain-slips")
+    assert json.loads(without.stdout.strip())["slips"] == 0

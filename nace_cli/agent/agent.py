@@ -56,18 +56,18 @@ class NaceAgent:
         self.hypothesizer = Hypothesizer(config, spec.actions, rotations, independence)
         self.last_step: Optional[StepChanges] = None
         self.slipped: Optional[str] = None
-        """The action the last step went as, where it went as another action certainly would
-        and not as the chosen one certainly would (with ``explain_slips``)."""
+        """With ``explain_slips``: the action the last step went as, where it went as another
+        action's prediction said and not as the chosen one's (a slip); else None."""
         self.last_decision: Optional[Decision] = None
         self._applied: Optional[dict[tuple[int, int], Rule]] = None
         self._unsure: list[tuple[int, int]] = []
         self._costs: dict[tuple[Optional[str], str], tuple[int, int]] = {}
         """Timesteps spent and times taken, per (action before, action)."""
         self._previous: Optional[str] = None
+        """The action taken last in this episode."""
         self._checked = self._slips = 0
         """Steps whose outcome was compared with the other actions' predictions, and those of
         them that went as another action would have made them go: the slips seen."""
-        """The action taken last in this episode."""
         self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
         self._observed = 0
