@@ -14,7 +14,8 @@ mean. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs
 wall time of the evaluation.
 
 ``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
-noise (explaining slips, rival evidence, doubt under noise), so that a fixed threshold is all
+noise (explaining slips, rival evidence, doubt under noise, learning the agent's cell
+from its own line only), so that a fixed threshold is all
 it has, as in the paper; the rows ``agent`` are the agent as it is.
 """
 
@@ -34,7 +35,7 @@ from nace_cli.world.simulator import GridWorld
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
-NOISE_MECHANISMS = ("explain_slips", "rival_evidence", "doubt_under_noise")
+NOISE_MECHANISMS = ("explain_slips", "rival_evidence", "doubt_under_noise", "own_line_only")
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 

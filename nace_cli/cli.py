@@ -155,6 +155,9 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         AgentConfig.fluke_odds, min=0.0, max=1.0,
         help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
              "confirmations were slips.")),
+    "own_line_only": (bool, typer.Option(
+        False, "--own-line-only/--no-own-line-only",
+        help="Learn what a move did to the agent's cell from its line of movement only.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
     "action_independence": (Optional[bool], typer.Option(

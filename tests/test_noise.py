@@ -158,3 +158,18 @@ def test_run_counts_the_slips_it_took_and_a_world_without_noise_has_none(nace):
     without = nace("run", "food", "--steps", "150", "--seed", "2", "--slippery", "0.3",
                    "--json", "--no-save", "--no-explain-slips")
     assert json.loads(without.stdout.strip())["slips"] == 0
+
+
+def leaves_with_floor_behind(rule: Rule) -> bool:
+    """Whether the rule says that moving right empties the agent's cell because the floor
+    lies behind it (on its left), a precondition off the agent's line of movement."""
+    return rule.action == "right" and rule.result == " " and \
+        (0, 0, "x") in rule.conditions and (0, -1, " ") in rule.conditions
+
+
+@pytest.mark.parametrize("own_line_only", [True, False])
+def test_a_slip_backwards_teaches_nothing_about_the_agents_cell_from_behind_it(own_line_only):
+    config = AgentConfig(explain_slips=False, own_line_only=own_line_only)
+    agent, _ = walk(config, slip_at={9})
+    assert any(leaves_with_floor_behind(rule) for rule in agent.knowledge.rules) \
+        is not own_line_only

@@ -79,6 +79,12 @@ class AgentConfig:
     then what it foresees is unsure, so the agent goes and checks it."""
     fluke_odds: float = 0.05
     """See ``doubt_under_noise``."""
+    own_line_only: bool = False
+    """What an action did to the agent's own cell is learned from the agent's line of
+    movement only: where a change beside or behind that line takes the agent in as a
+    precondition, no rule for the agent's cell is made from it. Otherwise one slip backwards
+    makes a rule that moving leaves the agent's cell whenever the floor is behind it, which
+    matches in full wherever it goes and hides that the cell ahead is new to it."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None
@@ -118,6 +124,7 @@ PAPER_SETTINGS = {
     "explain_slips": False,
     "rival_evidence": False,
     "doubt_under_noise": False,
+    "own_line_only": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 

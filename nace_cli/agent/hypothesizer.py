@@ -156,6 +156,12 @@ class Hypothesizer:
         self.rotations = rotations and all(a in actions for a in MOVES)
         self.independence = independence
         self.rivals_count = False
+        self._own: list[tuple[int, int]] = []
+        self._borrowed: set[tuple[int, int]] = set()
+        self._focus_codes: set[int] = set()
+        self._agent_code: Optional[int] = None
+        """The agent's cells of its own line that another cluster took in as a precondition:
+        what the agent did to them is learned from its own line, not from beside it."""
         """Whether a new rule starts with its rivals' confirmations against it: set by the
         agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
 
@@ -255,7 +261,7 @@ class Hypothesizer:
         relied = knowledge.relied
         after = step.after
         for cell, rule in applied.items():
-            if rule in knowledge.rules and step.attended[cell] and \
+            if rule in knowledge.rules and _inside(cell, step) and step.attended[cell] and \
                     int(after[PAD + cell[0], PAD + cell[1]]) == codebook.codes.get(rule.result) \
                     and rule.reward == step.reward and rule.inventory_after == step.inventory_after:
                 relied[rule] = relied.get(rule, 0) + 1
@@ -290,6 +296,8 @@ class Hypothesizer:
         focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
         agent_code = codebook.codes.get(agent_glyph) if agent_glyph else None
         own: list[tuple[int, int]] = []
+        self._own, self._borrowed = own, set()
+        self._focus_codes, self._agent_code = focus_codes, agent_code
         if direction and agent_glyph is not None:
             # what the agent did happens along its line of movement: where it stood, where it
             # went, and what it pushed; what changes beside that line is someone else's doing
@@ -364,6 +372,9 @@ class Hypothesizer:
                             continue
                         if int(before[PAD + near[0], PAD + near[1]]) in focus_codes:
                             cluster.append(near)
+                            if near in own and (dr, dc) == direction and \
+                                    self.config.own_line_only:
+                                self._borrowed.add(near)  # taken in from behind the agent
         # a lone change of an object has no visible cause: each known neighbour is a
         # hypothesis, and evidence will keep the right one (a cat turns where a wall is ahead
         # of it); something appearing out of empty floor (a respawn) has no local cause at all
@@ -393,7 +404,10 @@ class Hypothesizer:
         before, after = step.before, step.after
         glyph = codebook.glyph
         made = []
-        consequences = [c for c in cluster if step.changed[c] or step.mismatched[c]]
+        borrowed = set() if cluster is self._own or self._moved_by_others(cluster, step) \
+            else self._borrowed
+        consequences = [c for c in cluster if (step.changed[c] or step.mismatched[c])
+                        and c not in borrowed]
         if not consequences and step.values_before != step.values_after:
             consequences = cluster[:1]
         for cell in consequences:
@@ -411,6 +425,13 @@ class Hypothesizer:
                 continue
             made.append((cell, self._rule(step, conditions, glyph(result), cell, agent_glyph)))
         return made
+
+    def _moved_by_others(self, cluster: list[tuple[int, int]], step: StepChanges) -> bool:
+        """Whether a cell of the cluster other than the agent's held some other focus object,
+        before or after the step (a cat walking into where the agent stood)."""
+        others = self._focus_codes - {self._agent_code}
+        return any(int(grid[PAD + r, PAD + c]) in others for r, c in cluster
+                   if (r, c) not in self._borrowed for grid in (step.before, step.after))
 
     def _corrections(self, step: StepChanges, codebook: Codebook,
                      applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str],

@@ -174,7 +174,9 @@ class Predictor:
             compiled = self._compile(rule, order, expectation, codes, where)
             if compiled is None:
                 continue
-            if doubtful and rule in doubtful:
+            if doubtful and rule in doubtful and not compiled.inert:
+                # that some other cell stays as it is (the wall behind the agent) is nothing
+                # to check: it is seldom in view when it could be seen to come true
                 compiled = replace(compiled, doubt=doubtful[rule])
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             # a rule about the agent is attended where the agent is; others where their
