@@ -156,7 +156,7 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
              "confirmations were slips.")),
     "own_line_only": (bool, typer.Option(
-        False, "--own-line-only/--no-own-line-only",
+        True, "--own-line-only/--no-own-line-only",
         help="Learn what a move did to the agent's cell from its line of movement only.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),

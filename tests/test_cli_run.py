@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from nace_cli.agent import knowledge_file
+from nace_cli.agent.config import AgentConfig
 from cli_errors import assert_one_line_error
 
 SUMMARY_KEYS = {"level", "seed", "steps", "score", "inventory", "rules", "seconds",
@@ -324,6 +325,12 @@ def test_the_agent_options_reach_its_config(nace, tmp_path):
     assert config["spatial_equivariance"] is False and config["rotations"] is False
     assert config["encounter_curiosity"] is False and config["paid_shortcuts"] is False
     assert config["stale_after_gain"] is False
+
+
+def test_every_agent_option_defaults_to_the_config_default(nace, tmp_path):
+    run_json(nace, "--steps", "1", "--save", tmp_path / "k.json")
+    config = json.loads((tmp_path / "k.json").read_text())["config"]
+    assert config == AgentConfig().as_dict()
 
 
 @pytest.mark.parametrize("args, words", [

@@ -79,7 +79,7 @@ class AgentConfig:
     then what it foresees is unsure, so the agent goes and checks it."""
     fluke_odds: float = 0.05
     """See ``doubt_under_noise``."""
-    own_line_only: bool = False
+    own_line_only: bool = True
     """What an action did to the agent's own cell is learned from the agent's line of
     movement only: where a change beside or behind that line takes the agent in as a
     precondition, no rule for the agent's cell is made from it. Otherwise one slip backwards
