@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import textwrap
+from typing import Optional
 
 import numpy as np
 import pytest
@@ -40,13 +41,14 @@ def seen(belief: Belief, text: str, agent: tuple[int, int], action=None, expecte
 
 
 def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: str,
-                        world_curiosity: bool = False,
-                        encounter_curiosity: bool = False) -> tuple[Predictor, Prediction]:
+                        world_curiosity: bool = False, encounter_curiosity: bool = False,
+                        doubtful: Optional[dict[Rule, float]] = None
+                        ) -> tuple[Predictor, Prediction]:
     codes = belief.codebook.codes
     focus_codes = [codes[g] for g in focus if g in codes]
     predictor = Predictor(rules, codes, belief.padded_width, focus_codes, where=belief.flat,
                           self_code=codes["x"], world_curiosity=world_curiosity,
-                          encounter_curiosity=encounter_curiosity)
+                          encounter_curiosity=encounter_curiosity, doubtful=doubtful)
     anchors = tuple(belief.flat((int(r), int(c)))
                     for r, c in np.argwhere(np.isin(belief.inner, focus_codes)))
     return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)

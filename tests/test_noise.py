@@ -1,5 +1,6 @@
-"""Learning under action noise (docs/agent.md, "Under action noise"): rival evidence, slips
-explained by another action, and doubt of rules confirmed too seldom once slips are seen."""
+"""Learning under action noise (docs/agent.md, "Under action noise"): slips explained by
+another action, rival evidence and doubt of rules confirmed too seldom once slips are seen,
+and the agent's cell learned from its own line only."""
 
 from __future__ import annotations
 
@@ -11,12 +12,14 @@ import pytest
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Knowledge
-from nace_cli.agent.predictor import Predictor
 from nace_cli.agent.rules import Evidence, Rule
+from nace_cli.agent.state import Belief, Codebook
 from nace_cli.runner import AgentRun
 from nace_cli.world.env import Observation
 from nace_cli.world.level import parse_level
 from nace_cli.world.simulator import GridWorld
+
+from test_mechanisms import predictor_and_start, seen
 
 OPEN_FIELD = """\
 name: field
@@ -100,26 +103,17 @@ def test_once_slips_are_seen_a_rule_must_come_true_more_than_once():
 
 
 def test_a_prediction_by_a_rule_in_doubt_is_unsure():
-    from nace_cli.agent.state import Belief, Codebook
-    from tests.test_mechanisms import seen
     belief = Belief((3, 5), Codebook())
     seen(belief, """
         ooooo
         o x o
         ooooo""", (1, 2))
-    codes = belief.codebook.codes
-    step_right = [(Rule("right", (), ((0, -1, "x"), (0, 0, " ")), "x", 0, ()), 0.75),
-                  (Rule("right", (), ((0, 0, "x"), (0, 1, " ")), " ", 0, ()), 0.75)]
-    start_cells = belief.cells()
-    anchors = (belief.flat((1, 2)),)
-
-    def certainty(doubtful) -> float:
-        predictor = Predictor(step_right, codes, belief.padded_width, [codes["x"]],
-                              where=belief.flat, self_code=codes["x"], doubtful=doubtful)
-        return predictor.predict(start_cells, anchors, (), "right").certainty
-
-    assert certainty(None) == 1.0
-    assert certainty({step_right[0][0]: 0.75}) == 0.75
+    enters = Rule("right", (), ((0, -1, "x"), (0, 0, " ")), "x", 0, ())
+    leaves = Rule("right", (), ((0, 0, "x"), (0, 1, " ")), " ", 0, ())
+    for doubtful, certainty in ((None, 1.0), ({enters: 0.75}, 0.75)):
+        predictor, start = predictor_and_start(belief, [(enters, 0.75), (leaves, 0.75)], "x",
+                                               doubtful=doubtful)
+        assert predictor.predict(start.cells, start.anchors, (), "right").certainty == certainty
 
 
 def test_a_new_rule_starts_with_its_rivals_confirmations_against_it():
