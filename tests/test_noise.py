@@ -167,3 +167,13 @@ def test_a_slip_backwards_teaches_nothing_about_the_agents_cell_from_behind_it(o
     agent, _ = walk(config, slip_at={9})
     assert any(leaves_with_floor_behind(rule) for rule in agent.knowledge.rules) \
         is not own_line_only
+
+
+def test_a_slip_beside_the_edge_of_the_map_is_checked_without_error():
+    """sokoban-puzzle at 0.3, seed 1: a prediction that changes a cell outside the map."""
+    from nace_cli.world.level import resolve_level
+    env = GridWorld(resolve_level("sokoban-puzzle"), slippery=0.3)
+    agent = NaceAgent(env.spec, AgentConfig(), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    stepper.run(300)
+    assert stepper.result.steps == 300 and stepper.result.slips > 0

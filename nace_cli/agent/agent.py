@@ -158,7 +158,8 @@ class NaceAgent:
         if expected is None or self._expected_grid is None:
             return None
         attended = step.attended
-        inner = (slice(PAD, PAD + attended.shape[0]), slice(PAD, PAD + attended.shape[1]))
+        height, width = attended.shape
+        inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))
         seen = step.after[inner]
         shape = self.belief.grid.shape
         unflat = self.belief.unflat
@@ -179,7 +180,8 @@ class NaceAgent:
             grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(shape)[inner]
             known = attended & (grid != UNKNOWN)
             if np.array_equal(grid[known], seen[known]) and any(
-                    known[unflat(cell)] and failed[unflat(cell)] for cell in predicted.changed):
+                    failed[at] for at in map(unflat, predicted.changed)
+                    if 0 <= at[0] < height and 0 <= at[1] < width):
                 return other
         return None
 
