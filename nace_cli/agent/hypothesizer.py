@@ -156,14 +156,17 @@ class Hypothesizer:
         self.rotations = rotations and all(a in actions for a in MOVES)
         self.independence = independence
         self.rivals_count = False
-        self._own: list[tuple[int, int]] = []
-        self._borrowed: set[tuple[int, int]] = set()
-        self._focus_codes: set[int] = set()
-        self._agent_code: Optional[int] = None
-        """The agent's cells of its own line that another cluster took in as a precondition:
-        what the agent did to them is learned from its own line, not from beside it."""
         """Whether a new rule starts with its rivals' confirmations against it: set by the
         agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
+        # the step being learned from, as its clusters were made
+        self._own: list[tuple[int, int]] = []
+        """The cluster of the agent's own line of movement."""
+        self._borrowed: set[tuple[int, int]] = set()
+        """The agent's cells of its own line that a cluster behind it took in as a
+        precondition: what the agent did to them is learned from its own line
+        (``AgentConfig.own_line_only``)."""
+        self._focus_codes: set[int] = set()
+        self._agent_code: Optional[int] = None
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
