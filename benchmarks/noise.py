@@ -9,7 +9,7 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
 
 Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
 brackets, and steps per second; each slippery column also gives the share of the noise-free
-mean. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs of
+mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs of
 ``--timesteps`` timesteps (the mean episode reward of the second half), its worst run, and the
 wall time of the evaluation.
 
@@ -48,7 +48,8 @@ def level_run(job: tuple[str, int, int, float, float, str]) -> tuple[tuple, int,
     level, seed, steps, slippery, threshold, variant = job
     env = GridWorld(resolve_level(level), slippery=slippery or None)
     result = run(env, NaceAgent(env.spec, config(variant, threshold), seed=seed), steps, seed)
-    return (level, slippery, threshold, variant), result.score, result.steps / result.seconds
+    return ((level, slippery, threshold, variant), result.score, result.steps / result.seconds,
+            result.slowest_step)
 
 
 def main(argv: list[str]) -> int:
@@ -76,22 +77,24 @@ def main(argv: list[str]) -> int:
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(level_run, jobs))
         print(f"levels: {args.steps} steps, seeds {' '.join(map(str, args.seeds))}; mean score "
-              f"(worst seed) share of the noise-free mean, steps/s")
-        print(f"{'level':16} {'threshold':>9} {'':6}{columns}")
+              f"(worst seed) share of the noise-free mean, steps/s; the slowest step of the row")
+        print(f"{'level':16} {'threshold':>9} {'':6}{columns} {'slowest s':>10}")
         for level in args.levels:
             for t, v in rows:
-                cells, clean = [], None
+                cells, clean, slowest = [], None, 0.0
                 for p in noises:
-                    runs = [(score, rate) for key, score, rate in done
+                    runs = [(score, rate) for key, score, rate, _ in done
                             if key == (level, p, t, v)]
+                    slowest = max([slowest] + [step for key, _, _, step in done
+                                               if key == (level, p, t, v)])
                     mean = statistics.mean(score for score, _ in runs)
                     clean = mean if p == 0 else clean
                     share = f"{mean / clean:4.0%}" if clean and p else "    "
                     rate = statistics.median(rate for _, rate in runs)
                     worst = min(score for score, _ in runs)
                     cells.append(f"{mean:8.1f} ({worst:3d}) {share} {rate:6.0f}")
-                print(f"{level:16} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells),
-                      flush=True)
+                print(f"{level:16} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells)
+                      + f" {slowest:10.3f}", flush=True)
     if args.envs:
         from nace_cli.study.evaluation import EvalSettings, run_evaluation
 
