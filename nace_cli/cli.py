@@ -157,7 +157,8 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
              "confirmations were slips.")),
     "own_line_only": (bool, typer.Option(
         True, "--own-line-only/--no-own-line-only",
-        help="Learn what a move did to the agent's cell from its line of movement only.")),
+        help="Make no rule for the agent's cell from a step where a change behind it took "
+             "the agent in.")),
     "rotations": (Optional[bool], typer.Option(
         None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
     "action_independence": (Optional[bool], typer.Option(

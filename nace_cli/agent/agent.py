@@ -116,9 +116,10 @@ class NaceAgent:
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
         self.slipped = None
-        if self.config.explain_slips and decided_with is not None and \
-                self.last_decision.expected is not None:
-            self.slipped = self._other_action_seen(step, decided_with[1], decided_with[2])
+        expected = self.last_decision.expected if self.last_decision else None
+        if self.config.explain_slips and decided_with is not None and expected is not None:
+            self.slipped = self._other_action_seen(step, expected, decided_with[1],
+                                                   decided_with[2])
             self._checked += 1
             self._slips += self.slipped is not None
         # a slip: the step went as another action would have made it go, not as the chosen
@@ -149,14 +150,12 @@ class NaceAgent:
         self.last_step = step
         return step
 
-    def _other_action_seen(self, step: StepChanges, predictor: Predictor,
-                           start: Prediction) -> Optional[str]:
-        """The action the step went as, where the chosen action's prediction failed about the
-        agent itself and another action's prediction from the same state came true on every
-        cell seen, changing one of the cells that failed; None where there is none."""
-        expected = self.last_decision.expected if self.last_decision else None
-        if expected is None or self._expected_grid is None:
-            return None
+    def _other_action_seen(self, step: StepChanges, expected: Prediction,
+                           predictor: Predictor, start: Prediction) -> Optional[str]:
+        """The action the step went as, where the chosen action's prediction (``expected``,
+        from ``start``) failed about the agent itself and another action's prediction from
+        the same state came true on every cell seen, changing one of the cells that failed;
+        None where there is none."""
         attended = step.attended
         height, width = attended.shape
         inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))

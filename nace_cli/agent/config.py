@@ -80,11 +80,12 @@ class AgentConfig:
     fluke_odds: float = 0.05
     """See ``doubt_under_noise``."""
     own_line_only: bool = True
-    """What an action did to the agent's own cell is learned from the agent's line of
-    movement only: where a change beside or behind that line takes the agent in as a
-    precondition, no rule for the agent's cell is made from it. Otherwise one slip backwards
-    makes a rule that moving leaves the agent's cell whenever the floor is behind it, which
-    matches in full wherever it goes and hides that the cell ahead is new to it."""
+    """Where a change behind the agent takes the agent's cell in as a precondition, no rule
+    for the agent's cell is made from that step (from that cluster, nor from the agent's own
+    line), unless some other focus object stood in the cluster (a cat walking into where the
+    agent was). Otherwise one slip backwards makes a rule that moving leaves the agent's cell
+    whenever the floor is behind it, which matches in full wherever it goes and hides that the
+    cell ahead is new to it."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

@@ -158,15 +158,6 @@ class Hypothesizer:
         self.rivals_count = False
         """Whether a new rule starts with its rivals' confirmations against it: set by the
         agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
-        # the step being learned from, as its clusters were made
-        self._own: list[tuple[int, int]] = []
-        """The cluster of the agent's own line of movement."""
-        self._borrowed: set[tuple[int, int]] = set()
-        """The agent's cells of its own line that a cluster behind it took in as a
-        precondition: what the agent did to them is learned from its own line
-        (``AgentConfig.own_line_only``)."""
-        self._focus_codes: set[int] = set()
-        self._agent_code: Optional[int] = None
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
@@ -181,8 +172,8 @@ class Hypothesizer:
             self._count_relied(knowledge, step, codebook, applied)
         agent_glyph = focus.value
         made: list[tuple[tuple[int, int], Rule]] = []
-        for cluster in self._clusters(step, codebook, focus, agent_glyph, floor):
-            rules = self._rules_from(cluster, step, codebook, agent_glyph)
+        for cluster, only_read in self._clusters(step, codebook, focus, agent_glyph, floor):
+            rules = self._rules_from(cluster, step, codebook, agent_glyph, only_read)
             if not any(step.changed[cell] for cell in cluster):
                 # a failed prediction where nothing changed says something about what the
                 # agent did, nothing about the world changing by itself
@@ -289,7 +280,13 @@ class Hypothesizer:
     # --- rule creation --------------------------------------------------------------------
     def _clusters(self, step: StepChanges, codebook: Codebook, focus: Focus,
                   agent_glyph: Optional[str],
-                  floor: Optional[int] = None) -> list[list[tuple[int, int]]]:
+                  floor: Optional[int] = None
+                  ) -> list[tuple[list[tuple[int, int]], frozenset[tuple[int, int]]]]:
+        """The clusters of cells to make rules from, each with the cells of it that are only
+        read as preconditions, never a consequence: with ``own_line_only``, the agent's cells
+        of its own line that a cluster behind it took in. In no cluster that holds them is a
+        rule made for them from this step, unless some other focus object stood in that
+        cluster (a cat walking into where the agent was)."""
         changed = [tuple(p) for p in np.argwhere(step.changed).tolist()]
         clusters: list[list[tuple[int, int]]] = []
         placed: set[tuple[int, int]] = set()
@@ -299,8 +296,7 @@ class Hypothesizer:
         focus_codes = {codebook.codes[g] for g in focus.members if g in codebook.codes}
         agent_code = codebook.codes.get(agent_glyph) if agent_glyph else None
         own: list[tuple[int, int]] = []
-        self._own, self._borrowed = own, set()
-        self._focus_codes, self._agent_code = focus_codes, agent_code
+        borrowed: set[tuple[int, int]] = set()
         if direction and agent_glyph is not None:
             # what the agent did happens along its line of movement: where it stood, where it
             # went, and what it pushed; what changes beside that line is someone else's doing
@@ -377,7 +373,7 @@ class Hypothesizer:
                             cluster.append(near)
                             if near in own and (dr, dc) == direction and \
                                     self.config.own_line_only:
-                                self._borrowed.add(near)  # taken in from behind the agent
+                                borrowed.add(near)  # taken in from behind the agent
         # a lone change of an object has no visible cause: each known neighbour is a
         # hypothesis, and evidence will keep the right one (a cat turns where a wall is ahead
         # of it); something appearing out of empty floor (a respawn) has no local cause at all
@@ -400,17 +396,26 @@ class Hypothesizer:
                         paired.append([cluster[0], near])
             else:
                 paired.append(cluster)
-        return paired
+        if not borrowed:
+            return [(cluster, frozenset()) for cluster in paired]
+        others = focus_codes - {agent_code}
+        result = []
+        for cluster in paired:
+            read = frozenset(borrowed.intersection(cluster))
+            if read and any(int(grid[PAD + r, PAD + c]) in others for r, c in cluster
+                            if (r, c) not in read for grid in (step.before, step.after)):
+                read = frozenset()
+            result.append((cluster, read))
+        return result
 
     def _rules_from(self, cluster: list[tuple[int, int]], step: StepChanges,
-                    codebook: Codebook, agent_glyph: Optional[str]) -> list:
+                    codebook: Codebook, agent_glyph: Optional[str],
+                    only_read: frozenset = frozenset()) -> list:
         before, after = step.before, step.after
         glyph = codebook.glyph
         made = []
-        borrowed = set() if cluster is self._own or self._moved_by_others(cluster, step) \
-            else self._borrowed
         consequences = [c for c in cluster if (step.changed[c] or step.mismatched[c])
-                        and c not in borrowed]
+                        and c not in only_read]
         if not consequences and step.values_before != step.values_after:
             consequences = cluster[:1]
         for cell in consequences:
@@ -428,13 +433,6 @@ class Hypothesizer:
                 continue
             made.append((cell, self._rule(step, conditions, glyph(result), cell, agent_glyph)))
         return made
-
-    def _moved_by_others(self, cluster: list[tuple[int, int]], step: StepChanges) -> bool:
-        """Whether a cell of the cluster other than the agent's held some other focus object,
-        before or after the step (a cat walking into where the agent stood)."""
-        others = self._focus_codes - {self._agent_code}
-        return any(int(grid[PAD + r, PAD + c]) in others for r, c in cluster
-                   if (r, c) not in self._borrowed for grid in (step.before, step.after))
 
     def _corrections(self, step: StepChanges, codebook: Codebook,
                      applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str],

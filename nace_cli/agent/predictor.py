@@ -130,7 +130,8 @@ class Prediction:
         self.reward: float = reward
         self.objective: bool = objective
         self.best: Optional[dict[int, tuple]] = best
-        """The predictor's choice at each predicted cell: ``(rank, rule, counts)``."""
+        """The predictor's choice at each predicted cell: ``(rank, rule, say)``, ``say`` the
+        certainty it gives the prediction (None: none, see :func:`_score_around`)."""
         self.changed: list[int] = changed
         """The cells whose value the prediction changes."""
 
@@ -291,11 +292,9 @@ class Predictor:
         new = bytearray(cells)
         changed = []
         certainty = 1.0
-        for cell, (rank, compiled, counts) in best.items():
-            if counts:
-                score = rank[0] if rank[0] < compiled.doubt else compiled.doubt
-                if score < certainty:
-                    certainty = score
+        for cell, (rank, compiled, say) in best.items():
+            if say is not None and say < certainty:
+                certainty = say
             if new[cell] != compiled.result:
                 new[cell] = compiled.result
                 changed.append(cell)
@@ -328,10 +327,11 @@ class Predictor:
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
-    rule, counts))`` for the best rule of each cell they predict, and the best of them that
-    foresees the values change, if any. ``counts`` is whether its score counts toward the
-    certainty: the group's say, or an encounter, where the rule fails to match only where
-    ``encounter_code`` (the agent) stands: it would hold but for the agent."""
+    rule, say))`` for the best rule of each cell they predict, and the best of them that
+    foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
+    (its score, at most its ``doubt``), or None where it has no say: it has one where its
+    group counts toward the certainty, or in an encounter, where the rule fails to match only
+    where ``encounter_code`` (the agent) stands: it would hold but for the agent."""
     best: dict[int, tuple] = {}
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -370,7 +370,8 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
             # at the cup, must not foresee a cat walking in out of the floor, nor out of the
             # agent standing where the cat would come from
             continue
-        entries.append((relative, (rank, compiled, group.counts or encounter)))
+        say = min(rank[0], compiled.doubt) if group.counts or encounter else None
+        entries.append((relative, (rank, compiled, say)))
     claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
               if compiled.changes_values]
     return tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None
