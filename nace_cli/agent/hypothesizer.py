@@ -171,6 +171,11 @@ class Hypothesizer:
         if applied:
             self._count_relied(knowledge, step, codebook, applied)
         agent_glyph = focus.value
+        if not self.config.attentional_bias:
+            for _, rule in self._unattended(step, codebook, agent_glyph):
+                self._add_with_variants(knowledge, rule, agent_glyph, attended=False)
+            knowledge.forget_refuted(self.config.forget_below)
+            return
         made: list[tuple[tuple[int, int], Rule]] = []
         for cluster, only_read in self._clusters(step, codebook, focus, agent_glyph, floor):
             rules = self._rules_from(cluster, step, codebook, agent_glyph, only_read)
@@ -434,6 +439,31 @@ class Hypothesizer:
             made.append((cell, self._rule(step, conditions, glyph(result), cell, agent_glyph)))
         return made
 
+    def _unattended(self, step: StepChanges, codebook: Codebook,
+                    agent_glyph: Optional[str]) -> list[tuple[tuple[int, int], Rule]]:
+        """Rules without the attentional bias (the paper's Appendix B): every cell seen before
+        and after the step is a consequence, whether it changed or not, and every known cell
+        within reach of it is a precondition, whether it took part or not."""
+        before, after = step.before, step.after
+        glyph = codebook.glyph
+        offsets = [(dr, dc) for dr in range(-REACH, REACH + 1)
+                   for dc in range(-REACH, REACH + 1) if within_reach(dr, dc)]
+        made = []
+        for cell in (tuple(p) for p in np.argwhere(step.attended).tolist()):
+            result = int(after[PAD + cell[0], PAD + cell[1]])
+            if int(before[PAD + cell[0], PAD + cell[1]]) == UNKNOWN or result == UNKNOWN:
+                continue
+            conditions = []
+            for dr, dc in offsets:
+                near = (cell[0] + dr, cell[1] + dc)
+                if not _inside(near, step):
+                    continue
+                value = int(before[PAD + near[0], PAD + near[1]])
+                if value != UNKNOWN:
+                    conditions.append((dr, dc, glyph(value)))
+            made.append((cell, self._rule(step, conditions, glyph(result), cell, agent_glyph)))
+        return made
+
     def _corrections(self, step: StepChanges, codebook: Codebook,
                      applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str],
                      made: list[tuple[tuple[int, int], Rule]]) -> list[tuple[tuple[int, int], Rule]]:
@@ -478,12 +508,12 @@ class Hypothesizer:
                     reward, inventory, where)
 
     def _add_with_variants(self, knowledge: Knowledge, rule: Rule,
-                           agent_glyph: Optional[str]) -> None:
-        if rule.is_no_change() and not (agent_glyph and rule.involves(agent_glyph)):
+                           agent_glyph: Optional[str], attended: bool = True) -> None:
+        if attended and rule.is_no_change() and not (agent_glyph and rule.involves(agent_glyph)):
             return  # that the world stays as it is needs no rule, unless the agent acted on it
         cap = self.config.evidence_cap
         if agent_glyph is not None and rule.involves(agent_glyph):
-            if not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
+            if attended and not rule.on_axis() and not rule.agent_diagonal(agent_glyph):
                 return
             knowledge.add(rule, cap=cap, rivals_count=self.rivals_count)
             if self.rotations and direction_word(rule.action) and rule.where is None:
