@@ -117,6 +117,17 @@ def test_the_same_seed_trains_the_same_run(tmp_path):
     assert {e.episode for e in first.episodes} == {0}  # windows: food's episodes never end
 
 
+def test_a_training_run_leaves_no_log_folder_in_the_temporary_directory(tmp_path, monkeypatch):
+    pytest.importorskip("stable_baselines3")
+    import tempfile
+    from nace_cli.study.baselines import BaselineSettings, train_run
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    monkeypatch.setattr(tempfile, "tempdir", None)  # read TMPDIR again
+    train_run(BaselineSettings("ppo", "food", timesteps=100, seed=1), 1, lambda done: None)
+    made = [path.name for path in tmp_path.iterdir()]
+    assert [name for name in made if name.startswith("SB3")] == []  # torch's one cache stays
+
+
 def test_a_bad_baseline_is_one_line(nace):
     assert_one_line_error(nace("baseline", "sac", "food"), "no algorithm 'sac'",
                           "ppo, a2c, dqn, trpo")

@@ -93,7 +93,9 @@ class AgentConfig:
     spatial_equivariance: bool = True
     """Rules apply at any location; off: every rule is tied to the cell it was learned at."""
     attentional_bias: bool = True
-    """Learn only from changed or mispredicted cells; off: from every cell next to the agent."""
+    """Learn only from changed or mispredicted cells; off (the paper's ablation): every cell
+    seen is a consequence, changed or not, with every known cell within reach of it as a
+    precondition."""
     state_tracking: bool = True
     """Remember cells outside the view window; off: only the current window is known."""
 

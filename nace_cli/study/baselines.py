@@ -191,6 +191,10 @@ def train_run(settings: BaselineSettings, run: int,
     env.reset(seed=seed)
     model = algorithm("CnnPolicy", env, seed=seed, policy_kwargs=policy_kwargs, verbose=0,
                       device="cpu", **options)
+    # a logger that writes nowhere: left to itself, Stable-Baselines3 makes an empty
+    # folder in the temporary directory for every run
+    from stable_baselines3.common.logger import Logger
+    model.set_logger(Logger(folder=None, output_formats=[]))
     recording = Recording(outcome)
     model.learn(total_timesteps=settings.timesteps,
                 callback=_recorder(settings.timesteps, recording, report))
