@@ -155,6 +155,10 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
         AgentConfig.fluke_odds, min=0.0, max=1.0,
         help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
              "confirmations were slips.")),
+    "slips_by_moves": (bool, typer.Option(
+        True, "--slips-by-moves/--no-slips-by-moves",
+        help="With --explain-slips, once a slip is seen: a step that moved the agent as "
+             "another action usually does is a slip too.")),
     "own_line_only": (bool, typer.Option(
         True, "--own-line-only/--no-own-line-only",
         help="Make no rule for the agent's cell from a step where a change behind it took "

@@ -87,6 +87,28 @@ def test_without_explaining_slips_the_slip_becomes_a_rule():
     assert any(moved_left_on(rule) for rule in agent.knowledge.rules)
 
 
+FOOD_FIELD = OPEN_FIELD.replace("o   x    o", "of  x    o")
+
+
+@pytest.mark.parametrize("by_moves", [True, False])
+def test_a_slip_no_rule_foresaw_is_known_by_how_it_moved_the_agent(by_moves):
+    """The second slip takes the agent left onto food it has never eaten: no rule foresaw
+    the reward, but it moved the agent as 'left' always has, which 'right' never did."""
+    env = Slipping(GridWorld(parse_level(FOOD_FIELD)), "right", "left", {9, 13})
+    agent = NaceAgent(env.spec, AgentConfig(slips_by_moves=by_moves), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    slipped = []
+    for number in range(13):
+        stepper.step(("right", "left", "up", "down")[number % 4])
+        slipped.append(agent.slipped)
+    assert stepper.finish().score == 1
+    assert slipped[8] == "left"
+    assert slipped[12] == ("left" if by_moves else None)
+    pays_right = [rule for rule in agent.knowledge.rules
+                  if rule.action == "right" and rule.reward > 0]
+    assert (pays_right == []) is by_moves
+
+
 def test_a_deterministic_world_shows_no_slips_and_needs_one_confirmation():
     agent, slipped = walk(AgentConfig(), slip_at=set())
     assert slipped == [None] * 12

@@ -86,6 +86,8 @@ class NaceAgent:
         """Values of cells the agent has stepped onto (free floor, food, a key, ...)."""
         self._moves: dict[str, Counter] = {}
         """How far each action has moved the agent, and how often."""
+        self._all_moves: dict[str, Counter] = {}
+        """The same, slips included, and steps that did not move it (``slips_by_moves``)."""
         self._left_behind: Counter = Counter()
         """Values the agent has left behind where it stood: the most common is the floor."""
         self._overdue: Optional[int] = None
@@ -115,6 +117,9 @@ class NaceAgent:
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        if action is not None:
+            shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
+            self._all_moves.setdefault(action, Counter())[shift] += 1
         self.slipped = None
         expected = self.last_decision.expected if self.last_decision else None
         if self.config.explain_slips and decided_with is not None and expected is not None:
@@ -181,6 +186,24 @@ class NaceAgent:
             if np.array_equal(grid[known], seen[known]) and any(
                     failed[at] for at in map(unflat, predicted.changed)
                     if 0 <= at[0] < height and 0 <= at[1] < width):
+                return other
+        return self._moved_as_another(step) if self.config.slips_by_moves else None
+
+    def _moved_as_another(self, step: StepChanges) -> Optional[str]:
+        """Once the world has been seen to slip: the action whose usual move the agent made,
+        where that move is not what the chosen action does most of the times it moves the
+        agent. It finds the slips no rule foresaw, because the agent knows too little of
+        where it went (with a key in hand, say, where each move is learned again)."""
+        if self._slips == 0:
+            return None
+        shift = (self.belief.agent[0] - step.agent_before[0],
+                 self.belief.agent[1] - step.agent_before[1])
+        made = self._all_moves[step.action]
+        if shift == (0, 0) or 2 * made[shift] > sum(n for s, n in made.items() if s != (0, 0)):
+            return None
+        for other in self.spec.actions:
+            usual = self._moves.get(other)
+            if other != step.action and usual and usual.most_common(1)[0][0] == shift:
                 return other
         return None
 

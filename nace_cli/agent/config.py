@@ -79,6 +79,10 @@ class AgentConfig:
     then what it foresees is unsure, so the agent goes and checks it."""
     fluke_odds: float = 0.05
     """See ``doubt_under_noise``."""
+    slips_by_moves: bool = True
+    """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
+    another action usually does, and as the chosen action does less than half of the times
+    it moves the agent, is a slip too, even where no rule foresaw where it went."""
     own_line_only: bool = True
     """Where a change behind the agent takes the agent's cell in as a precondition, no rule
     for the agent's cell is made from that step (from that cluster, nor from the agent's own
@@ -125,6 +129,7 @@ PAPER_SETTINGS = {
     "learn_no_change": False,
     "cheap_ties": False,
     "explain_slips": False,
+    "slips_by_moves": False,
     "rival_evidence": False,
     "doubt_under_noise": False,
     "own_line_only": False,
