@@ -9,14 +9,14 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
 
 Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
 brackets, and steps per second; each slippery column also gives the share of the noise-free
-mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid extra): ``nace eval``'s figure over ``--runs`` runs of
-``--timesteps`` timesteps (the mean episode reward of the second half), its worst run, and the
-wall time of the evaluation.
+mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid
+extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps (the mean
+episode reward of the second half), its worst run, and the wall time of the evaluation.
 
 ``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
-noise (explaining slips, rival evidence, doubt under noise, learning the agent's cell
-from its own line only), so that a fixed threshold is all
-it has, as in the paper; the rows ``agent`` are the agent as it is.
+noise (explaining slips, by prediction and by how the agent moved, rival evidence, doubt
+under noise, learning the agent's cell from its own line only), so that a fixed threshold is
+all it has, as in the paper; the rows ``agent`` are the agent as it is.
 """
 
 from __future__ import annotations
@@ -35,7 +35,8 @@ from nace_cli.world.simulator import GridWorld
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
-NOISE_MECHANISMS = ("explain_slips", "rival_evidence", "doubt_under_noise", "own_line_only")
+NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "rival_evidence", "doubt_under_noise",
+                    "own_line_only")
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 
