@@ -105,7 +105,16 @@ ACTIONS = typer.Option(
          "where that can matter), moves+drop (and drop-DIRECTION), explicit (moves only "
          "move; pickup-, drop- and toggle-DIRECTION), auto (default: moves+drop where the "
          "layout holds more than one object that can be carried, else moves).")
-AGENT_OPTIONS: dict[str, tuple[object, object]] = {
+def _switch(name: str, help: str) -> tuple[object, object]:
+    """An agent switch as an option: ``--NAME/--no-NAME``, its default the config's (None: as
+    the level says)."""
+    default = getattr(AgentConfig, name)
+    flag = name.replace("_", "-")
+    return (bool if default is not None else Optional[bool],
+            typer.Option(default, f"--{flag}/--no-{flag}", help=help))
+
+
+_OPTIONS: dict[str, object] = {
     "horizon": (int, typer.Option(AgentConfig.horizon, min=1, help="Deepest plan searched.")),
     "queue_bound": (int, typer.Option(AgentConfig.queue_bound, min=1,
                                       help="Most states waiting in the planner's queue.")),
@@ -113,71 +122,47 @@ AGENT_OPTIONS: dict[str, tuple[object, object]] = {
                                      help="Most predicted states one search visits.")),
     "threshold": (float, typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
                                       help="Truth expectation a rule needs to be used.")),
-    "world_curiosity": (bool, typer.Option(
-        False, "--world-curiosity/--no-world-curiosity",
-        help="Also plan toward uncertain changes the agent does not cause.")),
-    "encounter_curiosity": (bool, typer.Option(
-        True, "--encounter-curiosity/--no-encounter-curiosity",
-        help="Be curious about the world's changes where the agent stands in their way.")),
-    "stale_after_gain": (bool, typer.Option(
-        True, "--stale-after-gain/--no-stale-after-gain",
-        help="After a gain, explore the nearest cell not seen since, not the stalest.")),
-    "paid_shortcuts": (bool, typer.Option(
-        True, "--paid-shortcuts/--no-paid-shortcuts",
-        help="Go to a gain through a certain loss when the steps saved are worth more.")),
-    "cautious_experiments": (bool, typer.Option(
-        True, "--cautious-experiments/--no-cautious-experiments",
-        help="Never move an object for good out of curiosity (a ball against a wall).")),
-    "behind_blockers": (bool, typer.Option(
-        True, "--behind-blockers/--no-behind-blockers",
-        help="When an object stops the agent, learn what stands behind it too.")),
-    "keep_unchanged_plans": (bool, typer.Option(
-        True, "--keep-unchanged-plans/--no-keep-unchanged-plans",
-        help="Follow the last plan without a new search while its rules and the world are "
-             "as it foresaw.")),
-    "cheap_ties": (bool, typer.Option(
-        True, "--cheap-ties/--no-cheap-ties",
-        help="Of plans equally short, take the one whose steps have cost fewer timesteps.")),
-    "learn_no_change": (bool, typer.Option(
-        True, "--learn-no-change/--no-learn-no-change",
-        help="Learn from an action it has no rule for yet even when nothing changes.")),
-    "rival_evidence": (bool, typer.Option(
-        True, "--rival-evidence/--no-rival-evidence",
-        help="A new rule starts with its rivals' confirmations as evidence against it.")),
-    "explain_slips": (bool, typer.Option(
-        True, "--explain-slips/--no-explain-slips",
-        help="Learn nothing from a step that went as another action would have made it go.")),
-    "doubt_under_noise": (bool, typer.Option(
-        True, "--doubt-under-noise/--no-doubt-under-noise",
-        help="Once slips are seen, rely on a rule only when its confirmations cannot all be "
-             "slips (see --fluke-odds).")),
+    "world_curiosity": "Also plan toward uncertain changes the agent does not cause.",
+    "encounter_curiosity": (
+        "Be curious about the world's changes where the agent stands in their way."),
+    "stale_after_gain": "After a gain, explore the nearest cell not seen since, not the stalest.",
+    "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
+    "cautious_experiments": (
+        "Never move an object for good out of curiosity (a ball against a wall)."),
+    "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
+    "keep_unchanged_plans": (
+        "Follow the last plan without a new search while its rules and the world are as it "
+        "foresaw."),
+    "cheap_ties": "Of plans equally short, take the one whose steps have cost fewer timesteps.",
+    "learn_no_change": "Learn from an action it has no rule for yet even when nothing changes.",
+    "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
+    "explain_slips": (
+        "Learn nothing from a step that went as another action would have made it go."),
+    "doubt_under_noise": (
+        "Once slips are seen, rely on a rule only when its confirmations cannot all be slips "
+        "(see --fluke-odds)."),
     "fluke_odds": (float, typer.Option(
         AgentConfig.fluke_odds, min=0.0, max=1.0,
         help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
              "confirmations were slips.")),
-    "slips_by_moves": (bool, typer.Option(
-        True, "--slips-by-moves/--no-slips-by-moves",
-        help="With --explain-slips, once a slip is seen: a step that moved the agent as "
-             "another action usually does is a slip too.")),
-    "own_line_only": (bool, typer.Option(
-        True, "--own-line-only/--no-own-line-only",
-        help="Make no rule for the agent's cell from a step where a change behind it took "
-             "the agent in.")),
-    "rotations": (Optional[bool], typer.Option(
-        None, "--rotations/--no-rotations", help="Rotated rule variants (default: the level's).")),
-    "action_independence": (Optional[bool], typer.Option(
-        None, "--action-independence/--no-action-independence",
-        help="Copies of external-change rules for every action (default: the level's).")),
-    "spatial_equivariance": (bool, typer.Option(
-        True, "--spatial-equivariance/--no-spatial-equivariance",
-        help="Rules apply anywhere; off: each rule only where it was learned.")),
-    "attentional_bias": (bool, typer.Option(
-        True, "--attentional-bias/--no-attentional-bias",
-        help="Learn from changed or mispredicted cells only; off: from every seen cell.")),
-    "state_tracking": (bool, typer.Option(
-        True, "--state-tracking/--no-state-tracking",
-        help="Remember cells outside the view; off: only the current window is known.")),
+    "slips_by_moves": (
+        "With --explain-slips, once a slip is seen: a step that moved the agent as another "
+        "action usually does is a slip too."),
+    "own_line_only": (
+        "Make no rule for the agent's cell from a step where a change behind it took the agent "
+        "in."),
+    "rotations": "Rotated rule variants (default: the level's).",
+    "action_independence": (
+        "Copies of external-change rules for every action (default: the level's)."),
+    "spatial_equivariance": "Rules apply anywhere; off: each rule only where it was learned.",
+    "attentional_bias": (
+        "Learn from changed or mispredicted cells only; off: from every seen cell."),
+    "state_tracking": "Remember cells outside the view; off: only the current window is known.",
 }
+"""Each of the agent's parameters: its type and option, or for a switch its help alone."""
+AGENT_OPTIONS: dict[str, tuple[object, object]] = {
+    name: _switch(name, given) if isinstance(given, str) else given
+    for name, given in _OPTIONS.items()}
 """The agent's parameters as options, declared once for every command that runs the agent."""
 PAPER = typer.Option(
     False, "--paper",
