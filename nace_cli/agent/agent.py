@@ -117,21 +117,20 @@ class NaceAgent:
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
         if action is not None:
-            shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
             self._all_moves.setdefault(action, Counter())[shift] += 1
         self.slipped = None
         expected = self.last_decision.expected if self.last_decision else None
         if self.config.explain_slips and decided_with is not None and expected is not None:
             self.slipped = self._other_action_seen(step, expected, decided_with[1],
-                                                   decided_with[2])
+                                                   decided_with[2], shift)
             self._checked += 1
             self._slips += self.slipped is not None
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         learning = action is not None and self.slipped is None
         if observation.agent != was_at:
-            shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
             if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
             if entered:
@@ -156,11 +155,13 @@ class NaceAgent:
         return step
 
     def _other_action_seen(self, step: StepChanges, expected: Prediction,
-                           predictor: Predictor, start: Prediction) -> Optional[str]:
+                           predictor: Predictor, start: Prediction,
+                           shift: tuple[int, int]) -> Optional[str]:
         """The action the step went as, where the chosen action's prediction (``expected``,
         from ``start``) failed about the agent itself and another action's prediction from
-        the same state came true on every cell seen, changing one of the cells that failed;
-        None where there is none."""
+        the same state came true on every cell seen, changing one of the cells that failed (or,
+        with ``slips_by_moves``, that moved the agent by ``shift`` as that action usually
+        does); None where there is none."""
         attended = step.attended
         height, width = attended.shape
         inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))
@@ -187,23 +188,22 @@ class NaceAgent:
                     failed[at] for at in map(unflat, predicted.changed)
                     if 0 <= at[0] < height and 0 <= at[1] < width):
                 return other
-        return self._moved_as_another(step) if self.config.slips_by_moves else None
+        return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
+            else None
 
-    def _moved_as_another(self, step: StepChanges) -> Optional[str]:
+    def _moved_as_another(self, action: str, shift: tuple[int, int]) -> Optional[str]:
         """Once the world has been seen to slip: the action whose usual move the agent made,
         where that move is not what the chosen action does most of the times it moves the
         agent. It finds the slips no rule foresaw, because the agent knows too little of
         where it went (with a key in hand, say, where each move is learned again)."""
         if self._slips == 0:
             return None
-        shift = (self.belief.agent[0] - step.agent_before[0],
-                 self.belief.agent[1] - step.agent_before[1])
-        made = self._all_moves[step.action]
+        made = self._all_moves[action]
         if shift == (0, 0) or 2 * made[shift] > sum(n for s, n in made.items() if s != (0, 0)):
             return None
         for other in self.spec.actions:
             usual = self._moves.get(other)
-            if other != step.action and usual and usual.most_common(1)[0][0] == shift:
+            if other != action and usual and usual.most_common(1)[0][0] == shift:
                 return other
         return None
 
