@@ -30,6 +30,11 @@ def within_reach(dr: int, dc: int) -> bool:
     return abs(dr) == 1 and abs(dc) == 1
 
 
+IN_REACH = tuple((dr, dc) for dr in range(-REACH, REACH + 1) for dc in range(-REACH, REACH + 1)
+                 if within_reach(dr, dc))
+"""Every offset :func:`within_reach` allows, the rule's own cell included."""
+
+
 class Focus:
     """Which glyphs deserve attention, and which of them is the agent itself."""
 
@@ -446,15 +451,13 @@ class Hypothesizer:
         within reach of it is a precondition, whether it took part or not."""
         before, after = step.before, step.after
         glyph = codebook.glyph
-        offsets = [(dr, dc) for dr in range(-REACH, REACH + 1)
-                   for dc in range(-REACH, REACH + 1) if within_reach(dr, dc)]
         made = []
         for cell in (tuple(p) for p in np.argwhere(step.attended).tolist()):
             result = int(after[PAD + cell[0], PAD + cell[1]])
             if int(before[PAD + cell[0], PAD + cell[1]]) == UNKNOWN or result == UNKNOWN:
                 continue
             conditions = []
-            for dr, dc in offsets:
+            for dr, dc in IN_REACH:
                 near = (cell[0] + dr, cell[1] + dc)
                 if not _inside(near, step):
                     continue
