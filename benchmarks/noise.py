@@ -17,6 +17,11 @@ episode reward of the second half), its worst run, and the wall time of the eval
 noise (explaining slips, by prediction and by how the agent moved, rival evidence, doubt
 under noise, learning the agent's cell from its own line only), so that a fixed threshold is
 all it has, as in the paper; the rows ``agent`` are the agent as it is.
+
+``--reference`` adds, for every level, a row ``ref``: the all-knowing reference (``nace
+oracle``) under the same noise, with the same seeds. Its share of its own noise-free score is
+what noise costs a player that knows the physics and sees everything: the part of the agent's
+loss that no learning could avoid.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from concurrent.futures import ProcessPoolExecutor
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
 from nace_cli.runner import run
+from nace_cli.study.reference import run_reference
 from nace_cli.world.level import resolve_level
 from nace_cli.world.simulator import GridWorld
 
@@ -48,7 +54,11 @@ def config(variant: str, threshold: float) -> AgentConfig:
 def level_run(job: tuple[str, int, int, float, float, str]) -> tuple[tuple, int, float]:
     level, seed, steps, slippery, threshold, variant = job
     env = GridWorld(resolve_level(level), slippery=slippery or None)
-    result = run(env, NaceAgent(env.spec, config(variant, threshold), seed=seed), steps, seed)
+    if variant == "ref":
+        result = run_reference(env, steps, seed)
+    else:
+        result = run(env, NaceAgent(env.spec, config(variant, threshold), seed=seed), steps,
+                     seed)
     return ((level, slippery, threshold, variant), result.score, result.steps / result.seconds,
             result.slowest_step)
 
@@ -67,21 +77,24 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--fixed", action="store_true",
                         help="also each threshold without the agent's noise mechanisms")
+    parser.add_argument("--reference", action="store_true",
+                        help="also the all-knowing reference under the same noise (levels)")
     args = parser.parse_args(argv)
     noises = args.slippery
     rows = [(t, v) for t in args.thresholds for v in (("fixed", "agent") if args.fixed
                                                        else ("agent",))]
     columns = "".join(f"{'slippery ' + format(p, 'g'):>26}" for p in noises)
     if args.levels:
+        level_rows = rows + ([(None, "ref")] if args.reference else [])
         jobs = [(level, seed, args.steps, p, t, v) for level in args.levels
-                for t, v in rows for p in noises for seed in args.seeds]
+                for t, v in level_rows for p in noises for seed in args.seeds]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(level_run, jobs))
         print(f"levels: {args.steps} steps, seeds {' '.join(map(str, args.seeds))}; mean score "
               f"(worst seed) share of the noise-free mean, steps/s; the slowest step of the row")
         print(f"{'level':16} {'threshold':>9} {'':6}{columns} {'slowest s':>10}")
         for level in args.levels:
-            for t, v in rows:
+            for t, v in level_rows:
                 cells, clean, slowest = [], None, 0.0
                 for p in noises:
                     runs = [(score, rate) for key, score, rate, _ in done
@@ -94,7 +107,8 @@ def main(argv: list[str]) -> int:
                     rate = statistics.median(rate for _, rate in runs)
                     worst = min(score for score, _ in runs)
                     cells.append(f"{mean:8.1f} ({worst:3d}) {share} {rate:6.0f}")
-                print(f"{level:16} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells)
+                threshold = "" if t is None else f"{t:9.2f}"
+                print(f"{level:16} {threshold:>9} {v:6}" + "".join(f"{cell:>26}" for cell in cells)
                       + f" {slowest:10.3f}", flush=True)
     if args.envs:
         from nace_cli.study.evaluation import EvalSettings, run_evaluation
