@@ -14,9 +14,10 @@ extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps
 episode reward of the second half), its worst run, and the wall time of the evaluation.
 
 ``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
-noise (explaining slips, by prediction and by how the agent moved, rival evidence, doubt
-under noise, learning the agent's cell from its own line only), so that a fixed threshold is
-all it has, as in the paper; the rows ``agent`` are the agent as it is.
+noise (explaining slips, by prediction and by how the agent moved, learning a slip that gains
+as the action it went as, rival evidence, doubt under noise, learning the agent's cell from
+its own line only), so that a fixed threshold is all it has, as in the paper; the rows
+``agent`` are the agent as it is.
 
 ``--reference`` adds, for every level, a row ``ref``: the all-knowing reference (``nace
 oracle``) under the same noise, with the same seeds. Its share of its own noise-free score is
@@ -41,8 +42,8 @@ from nace_cli.world.simulator import GridWorld
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
-NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "rival_evidence", "doubt_under_noise",
-                    "own_line_only")
+NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "slips_as_done", "rival_evidence",
+                    "doubt_under_noise", "own_line_only")
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 

@@ -90,6 +90,13 @@ def test_without_explaining_slips_the_slip_becomes_a_rule():
 FOOD_FIELD = OPEN_FIELD.replace("o   x    o", "of  x    o")
 
 
+def food_on_the_left_pays(rule: Rule, action: str) -> bool:
+    """Whether the rule says that ``action`` pays where food lies left of the agent."""
+    columns = {value: dc for dr, dc, value in rule.conditions if dr == 0}
+    return rule.action == action and rule.reward > 0 and \
+        columns.get("f", 0) < columns.get("x", 0)
+
+
 @pytest.mark.parametrize("by_moves", [True, False])
 def test_a_slip_no_rule_foresaw_is_known_by_how_it_moved_the_agent(by_moves):
     """The second slip takes the agent left onto food it has never eaten: no rule foresaw
@@ -104,9 +111,8 @@ def test_a_slip_no_rule_foresaw_is_known_by_how_it_moved_the_agent(by_moves):
     assert stepper.finish().score == 1
     assert slipped[8] == "left"
     assert slipped[12] == ("left" if by_moves else None)
-    pays_right = [rule for rule in agent.knowledge.rules
-                  if rule.action == "right" and rule.reward > 0]
-    assert (pays_right == []) is by_moves
+    assert any(food_on_the_left_pays(rule, "right")
+               for rule in agent.knowledge.rules) is not by_moves
 
 
 def test_a_deterministic_world_shows_no_slips_and_needs_one_confirmation():
@@ -199,3 +205,20 @@ def test_a_slip_beside_the_edge_of_the_map_is_checked_without_error():
     stepper = AgentRun(env, agent, seed=1)
     stepper.run(300)
     assert stepper.result.steps == 300 and stepper.result.slips > 0
+
+
+@pytest.mark.parametrize("as_done", [True, False])
+def test_a_slip_is_learned_from_as_the_action_it_went_as(as_done):
+    """The second slip takes the agent left onto food, where it was asked to go right: with
+    ``slips_as_done`` the agent learns that going left onto food pays, as the world went left;
+    without it, the one meal teaches nothing. Either way it learns nothing of going right."""
+    env = Slipping(GridWorld(parse_level(FOOD_FIELD)), "right", "left", {9, 13})
+    agent = NaceAgent(env.spec, AgentConfig(slips_as_done=as_done), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    for number in range(13):
+        stepper.step(("right", "left", "up", "down")[number % 4])
+    assert stepper.finish().score == 1
+    assert agent.slipped == "left"
+    rules = agent.knowledge.rules
+    assert any(food_on_the_left_pays(rule, "left") for rule in rules) is as_done
+    assert not any(food_on_the_left_pays(rule, "right") for rule in rules)

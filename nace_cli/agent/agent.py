@@ -130,6 +130,12 @@ class NaceAgent:
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         learning = action is not None and self.slipped is None
+        done_as = None
+        if self.slipped is not None and self.config.slips_as_done and \
+                step.values_before != step.values_after:
+            # ... but a slip that gained or lost is a step of the action it went as, and
+            # is learned from as one: a gain may be rare (a catch)
+            done_as = self._as_done(step, self.slipped, decided_with[1], decided_with[2])
         if observation.agent != was_at:
             if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
@@ -145,10 +151,11 @@ class NaceAgent:
             self._previous = action
         self._track_gains(observation)
         self._track_focus(step)
-        if learning:
+        if learning or done_as is not None:
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
-            self.hypothesizer.learn(self.knowledge, step, self.codebook, self.focus,
-                                    self._applied, self._floor())
+            learned, applied = (step, self._applied) if learning else done_as
+            self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
+                                    applied, self._floor())
         else:
             self.knowledge.last_step = StepLearning()
         self.last_step = step
@@ -190,6 +197,20 @@ class NaceAgent:
                 return other
         return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
             else None
+
+    def _as_done(self, step: StepChanges, action: str, predictor: Predictor,
+                 start: Prediction) -> tuple[StepChanges, Optional[dict[tuple[int, int], Rule]]]:
+        """The step as one of ``action``, and the rules that action's prediction applied
+        where it was decided (from ``start``), for learning from a slip that went as it."""
+        predicted = predictor.predict(start.cells, start.anchors, start.inventory, action)
+        if predicted is None:
+            return step.as_done(action, None), None
+        grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
+        unflat = self.belief.unflat
+        applied = predicted.applied or {}
+        return (step.as_done(action, grid, [unflat(cell) for cell, (_, score) in applied.items()
+                                            if score < 1.0]),
+                {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()})
 
     def _moved_as_another(self, action: str, shift: tuple[int, int]) -> Optional[str]:
         """Once the world has been seen to slip: the action whose usual move the agent made,

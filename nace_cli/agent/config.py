@@ -83,6 +83,10 @@ class AgentConfig:
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times
     it moves the agent, is a slip too, even where no rule foresaw where it went."""
+    slips_as_done: bool = True
+    """With ``explain_slips``: a slip that changed the values (a gain, a loss, something
+    picked up) is learned from as a step of the action it went as (the world did that
+    action), not thrown away, so that a catch a slip made still teaches that catching pays."""
     own_line_only: bool = True
     """Where a change behind the agent takes the agent's cell in as a precondition, no rule
     for the agent's cell is made from that step (from that cluster, nor from the agent's own
@@ -130,6 +134,7 @@ PAPER_SETTINGS = {
     "cheap_ties": False,
     "explain_slips": False,
     "slips_by_moves": False,
+    "slips_as_done": False,
     "rival_evidence": False,
     "doubt_under_noise": False,
     "own_line_only": False,

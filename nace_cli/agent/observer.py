@@ -3,7 +3,7 @@ to predict (the sets of section 3.4 of the paper)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Optional
 
 import numpy as np
@@ -46,6 +46,23 @@ class StepChanges:
     @property
     def nothing_happened(self) -> bool:
         return not self.changed.any() and self.values_before == self.values_after
+
+    def as_done(self, action: str, expected: Optional[np.ndarray],
+                unsure: Iterable[tuple[int, int]] = ()) -> "StepChanges":
+        """The same step, as if ``action`` had been chosen and ``expected`` (padded) foreseen
+        for it, ``unsure`` the cells it foresaw only in part: what failed is worked out again
+        against that prediction, as :func:`observe` does."""
+        height, width = self.attended.shape
+        if expected is None:
+            mismatched = np.zeros_like(self.changed)
+        else:
+            predicted = expected[PAD:PAD + height, PAD:PAD + width]
+            seen = self.after[PAD:PAD + height, PAD:PAD + width]
+            mismatched = self.attended & (predicted != UNKNOWN) & (predicted != seen)
+        for cell in unsure:
+            if 0 <= cell[0] < height and 0 <= cell[1] < width and self.attended[cell]:
+                mismatched[cell] = True
+        return replace(self, action=action, mismatched=mismatched)
 
 
 def observe(belief: Belief, observation: Observation, action: Optional[str],
