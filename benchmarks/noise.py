@@ -6,6 +6,8 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
     python benchmarks/noise.py --thresholds 0.5 0.6 0.7 --slippery 0 0.1 0.2
     python benchmarks/noise.py --levels food soccer --envs     # levels only
     python benchmarks/noise.py --fixed --thresholds 0.5 0.6 0.7  # against fixed thresholds
+    python benchmarks/noise.py --set slips_as_done=false         # any agent parameter
+    python benchmarks/noise.py --reference --envs                # beside the reference
 
 Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
 brackets, and steps per second; each slippery column also gives the share of the noise-free
@@ -31,6 +33,7 @@ import argparse
 import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
@@ -38,6 +41,8 @@ from nace_cli.runner import run
 from nace_cli.study.reference import run_reference
 from nace_cli.world.level import resolve_level
 from nace_cli.world.simulator import GridWorld
+
+from levels import setting  # noqa: E402  (the --set parser of the level table)
 
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
@@ -47,19 +52,19 @@ NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "slips_as_done", "rival_e
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 
-def config(variant: str, threshold: float) -> AgentConfig:
+def config(variant: str, threshold: float, settings: dict) -> AgentConfig:
     off = {name: False for name in NOISE_MECHANISMS} if variant == "fixed" else {}
-    return AgentConfig(threshold=threshold, **off)
+    return replace(AgentConfig(), **settings, threshold=threshold, **off)
 
 
-def level_run(job: tuple[str, int, int, float, float, str]) -> tuple[tuple, int, float]:
-    level, seed, steps, slippery, threshold, variant = job
+def level_run(job: tuple[str, int, int, float, float, str, dict]) -> tuple[tuple, int, float]:
+    level, seed, steps, slippery, threshold, variant, settings = job
     env = GridWorld(resolve_level(level), slippery=slippery or None)
     if variant == "ref":
         result = run_reference(env, steps, seed)
     else:
-        result = run(env, NaceAgent(env.spec, config(variant, threshold), seed=seed), steps,
-                     seed)
+        agent = NaceAgent(env.spec, config(variant, threshold, settings), seed=seed)
+        result = run(env, agent, steps, seed)
     return ((level, slippery, threshold, variant), result.score, result.steps / result.seconds,
             result.slowest_step)
 
@@ -80,19 +85,23 @@ def main(argv: list[str]) -> int:
                         help="also each threshold without the agent's noise mechanisms")
     parser.add_argument("--reference", action="store_true",
                         help="also the all-knowing reference under the same noise (levels)")
+    parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="agent settings other than the defaults, for every row but ref")
     args = parser.parse_args(argv)
+    settings = dict(setting(text) for text in args.set)
     noises = args.slippery
     rows = [(t, v) for t in args.thresholds for v in (("fixed", "agent") if args.fixed
                                                        else ("agent",))]
     columns = "".join(f"{'slippery ' + format(p, 'g'):>26}" for p in noises)
     if args.levels:
         level_rows = rows + ([(None, "ref")] if args.reference else [])
-        jobs = [(level, seed, args.steps, p, t, v) for level in args.levels
+        jobs = [(level, seed, args.steps, p, t, v, settings) for level in args.levels
                 for t, v in level_rows for p in noises for seed in args.seeds]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(level_run, jobs))
         print(f"levels: {args.steps} steps, seeds {' '.join(map(str, args.seeds))}; mean score "
-              f"(worst seed) share of the noise-free mean, steps/s; the slowest step of the row")
+              f"(worst seed) share of the noise-free mean, steps/s; the slowest step of the row"
+              + (f"; with {' '.join(args.set)}" if args.set else ""))
         print(f"{'level':16} {'threshold':>9} {'':6}{columns} {'slowest s':>10}")
         for level in args.levels:
             for t, v in level_rows:
@@ -122,7 +131,7 @@ def main(argv: list[str]) -> int:
                 cells = []
                 for p in noises:
                     settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, 1,
-                                            config(v, t), p or None)
+                                            config(v, t, settings), p or None)
                     s = run_evaluation(settings, jobs=args.jobs).summary
                     cells.append(f"{s.mean:6.3f} ({min(s.per_run):5.3f}) {s.seconds:7.1f}")
                 print(f"{env_id:26} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells),
