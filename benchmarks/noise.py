@@ -130,9 +130,9 @@ def main(argv: list[str]) -> int:
             for t, v in rows:
                 cells = []
                 for p in noises:
-                    settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, 1,
-                                            config(v, t, settings), p or None)
-                    s = run_evaluation(settings, jobs=args.jobs).summary
+                    evaluation = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs,
+                                              1, config(v, t, settings), p or None)
+                    s = run_evaluation(evaluation, jobs=args.jobs).summary
                     cells.append(f"{s.mean:6.3f} ({min(s.per_run):5.3f}) {s.seconds:7.1f}")
                 print(f"{env_id:26} {t:9.2f} {v:6}" + "".join(f"{cell:>26}" for cell in cells),
                       flush=True)
