@@ -135,3 +135,27 @@ oooooooooo
     assert after is not None and after.certainty == 1.0
     assert agent.belief.rows(after.cells)[2][3:5] == "xu"
     assert caution.allows(start, after, "left")
+
+
+def test_caution_keeps_one_ball_of_several_off_a_wall():
+    """Balls that were never alone in view are no focus values, and caution used to take
+    only focus values for objects: any value the agent's rules move one cell is one."""
+    level = """map:
+oooooooo
+o      o
+o  x0  o
+o      o
+o   0  o
+oooooooo
+"""
+    agent, _ = scripted(level, "dulrr")  # the last step pushes a ball in the open
+    assert "0" not in agent.focus.members  # two balls in view from the start
+    assert agent.belief.rows()[2] == "o   x0 o"
+    predictor, start = agent.model()
+    caution = agent.caution(predictor)
+    against_wall = predictor.predict(start.cells, start.anchors, start.inventory, "right")
+    assert against_wall is not None and against_wall.certainty == 1.0
+    assert agent.belief.rows(against_wall.cells)[2] == "o    x0o"
+    assert not caution.allows(start, against_wall, "right")
+    down = predictor.predict(start.cells, start.anchors, start.inventory, "down")
+    assert down is not None and caution.allows(start, down, "down")  # moves no ball

@@ -11,9 +11,10 @@ step leads to. A step that brings a gain is not asked (the gain is what the obje
 nor is the last, unsure step of a curious plan: it is the experiment itself, and what it
 does is not known, so neither is whether it can be undone.
 
-Everything it uses is learned: which values are objects (the focus values), which cells the
-agent can stand on (values it has stepped onto), what it leaves behind when it moves, how far
-each action moves it, and what each action does (its rules). What it does not check: that the
+Everything it uses is learned: which cells the agent can stand on (values it has stepped
+onto), what it leaves behind when it moves (the floor), how far each action moves it, and what
+each action does (its rules). An object is any value the agent's rules move one cell but the
+agent and the floor: one ball of several, never alone in view, as much as the only one. What it does not check: that the
 agent can reach the cell it would push from, and changes that are not moves (a key spent in a
 door is gone, and so is the way to the other door).
 """
@@ -41,9 +42,10 @@ class Caution:
         """Each action that moves the agent, with the flat step it moves it by."""
         self.stand_on = frozenset(stand_on)
         self.floor = floor
-        self.objects = predictor.focus_codes - {predictor.self_code, floor}
-        """What counts as an object: a focus value, but not the agent nor the floor (which
-        may have been unique once, in a first view that showed one free cell)."""
+        self.objects = frozenset(range(1, 256)) - {predictor.self_code, floor}
+        """What counts as an object, once a rule about the agent moves it one cell: any
+        value but the agent and the floor. Not only the focus values (values once alone in
+        the map): balls seen two at a time from the first view never are."""
         self.verdicts: dict[tuple, bool] = {}
         self.refused = 0
         """Steps refused so far: whether a search without caution could find more."""
