@@ -222,4 +222,3 @@ def test_a_slip_is_learned_from_as_the_action_it_went_as(as_done):
     rules = agent.knowledge.rules
     assert any(food_on_the_left_pays(rule, "left") for rule in rules) is as_done
     assert not any(food_on_the_left_pays(rule, "right") for rule in rules)
-
