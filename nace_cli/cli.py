@@ -149,7 +149,8 @@ _OPTIONS: dict[str, object] = {
         "With --explain-slips, once a slip is seen: a step that moved the agent as another "
         "action usually does is a slip too."),
     "slips_as_done": (
-        "With --explain-slips: learn from a slip as a step of the action it went as."),
+        "With --explain-slips: learn from a slip that gained or lost as a step of the action "
+        "it went as."),
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),

@@ -205,12 +205,8 @@ class NaceAgent:
         predicted = predictor.predict(start.cells, start.anchors, start.inventory, action)
         if predicted is None:
             return step.as_done(action, None), None
-        grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
-        unflat = self.belief.unflat
-        applied = predicted.applied or {}
-        return (step.as_done(action, grid, [unflat(cell) for cell, (_, score) in applied.items()
-                                            if score < 1.0]),
-                {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()})
+        grid, applied, unsure, _ = self._read(predicted)
+        return step.as_done(action, grid, unsure), applied
 
     def _moved_as_another(self, action: str, shift: tuple[int, int]) -> Optional[str]:
         """Once the world has been seen to slip: the action whose usual move the agent made,
@@ -582,13 +578,19 @@ class NaceAgent:
                 if cell not in self._unsure]
 
     def _expect(self, expected: Prediction) -> None:
-        grid = np.frombuffer(expected.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
-        self._expected_grid = grid
+        self._expected_grid, self._applied, self._unsure, self._foreseen = self._read(expected)
+
+    def _read(self, predicted: Prediction) -> tuple[np.ndarray, dict[tuple[int, int], Rule],
+                                                    list[tuple[int, int]],
+                                                    list[tuple[int, int]]]:
+        """A prediction as what is learned against: its map, the rule it applied at each
+        cell, and the cells it foresaw only in part and those it foresaw for certain."""
+        grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(self.belief.grid.shape)
         unflat = self.belief.unflat
-        applied = expected.applied or {}
-        self._applied = {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()}
-        self._unsure = [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0]
-        self._foreseen = [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0]
+        applied = predicted.applied or {}
+        return (grid, {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()},
+                [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0],
+                [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0])
 
 
 def _follow(predictor: Predictor, start: Prediction,

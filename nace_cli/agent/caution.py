@@ -14,9 +14,9 @@ does is not known, so neither is whether it can be undone.
 Everything it uses is learned: which cells the agent can stand on (values it has stepped
 onto), what it leaves behind when it moves (the floor), how far each action moves it, and what
 each action does (its rules). An object is any value the agent's rules move one cell but the
-agent and the floor: one ball of several, never alone in view, as much as the only one. What it does not check: that the
-agent can reach the cell it would push from, and changes that are not moves (a key spent in a
-door is gone, and so is the way to the other door).
+agent and the floor: one ball of several, never alone in view, as much as the only one. What
+it does not check: that the agent can reach the cell it would push from, and changes that are
+not moves (a key spent in a door is gone, and so is the way to the other door).
 """
 
 from __future__ import annotations
