@@ -42,7 +42,7 @@ from nace_cli.study.reference import run_reference
 from nace_cli.world.level import resolve_level
 from nace_cli.world.simulator import GridWorld
 
-from levels import setting  # noqa: E402  (the --set parser of the level table)
+from levels import setting  # the --set parser of the level table
 
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
@@ -89,6 +89,8 @@ def main(argv: list[str]) -> int:
                         help="agent settings other than the defaults, for every row but ref")
     args = parser.parse_args(argv)
     settings = dict(setting(text) for text in args.set)
+    if "threshold" in settings:
+        parser.error("the threshold is set by --thresholds, not --set")
     noises = args.slippery
     rows = [(t, v) for t in args.thresholds for v in (("fixed", "agent") if args.fixed
                                                        else ("agent",))]
@@ -118,8 +120,9 @@ def main(argv: list[str]) -> int:
                     worst = min(score for score, _ in runs)
                     cells.append(f"{mean:8.1f} ({worst:3d}) {share} {rate:6.0f}")
                 threshold = "" if t is None else f"{t:9.2f}"
-                print(f"{level:16} {threshold:>9} {v:6}" + "".join(f"{cell:>26}" for cell in cells)
-                      + f" {slowest:10.3f}", flush=True)
+                print(f"{level:16} {threshold:>9} {v:6}"
+                      + "".join(f"{cell:>26}" for cell in cells) + f" {slowest:10.3f}",
+                      flush=True)
     if args.envs:
         from nace_cli.study.evaluation import EvalSettings, run_evaluation
 
