@@ -105,6 +105,8 @@ ACTIONS = typer.Option(
          "where that can matter), moves+drop (and drop-DIRECTION), explicit (moves only "
          "move; pickup-, drop- and toggle-DIRECTION), auto (default: moves+drop where the "
          "layout holds more than one object that can be carried, else moves).")
+
+
 def _switch(name: str, help: str) -> tuple[object, object]:
     """An agent switch as an option: ``--NAME/--no-NAME``, its default the config's (None: as
     the level says)."""

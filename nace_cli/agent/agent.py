@@ -130,12 +130,12 @@ class NaceAgent:
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         learning = action is not None and self.slipped is None
-        done_as = None
+        lesson = (step, self._applied) if learning else None
         if self.slipped is not None and self.config.slips_as_done and \
                 step.values_before != step.values_after:
             # ... but a slip that gained or lost is a step of the action it went as, and
             # is learned from as one: a gain may be rare (a catch)
-            done_as = self._as_done(step, self.slipped, decided_with[1], decided_with[2])
+            lesson = self._as_done(step, self.slipped, decided_with[1], decided_with[2])
         if observation.agent != was_at:
             if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
@@ -151,9 +151,9 @@ class NaceAgent:
             self._previous = action
         self._track_gains(observation)
         self._track_focus(step)
-        if learning or done_as is not None:
+        if lesson is not None:
+            learned, applied = lesson
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
-            learned, applied = (step, self._applied) if learning else done_as
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor())
         else:

@@ -25,6 +25,7 @@ from collections import deque
 from typing import Iterable
 
 from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.state import UNKNOWN
 
 UNDO_POSITIONS = 24
 """Most cells of the object's way back one check looks at."""
@@ -42,9 +43,9 @@ class Caution:
         """Each action that moves the agent, with the flat step it moves it by."""
         self.stand_on = frozenset(stand_on)
         self.floor = floor
-        self.objects = frozenset(range(1, 256)) - {predictor.self_code, floor}
-        """What counts as an object, once a rule about the agent moves it one cell: any
-        value but the agent and the floor. Not only the focus values (values once alone in
+        self.not_objects = frozenset((UNKNOWN, predictor.self_code, floor))
+        """What never counts as an object: the agent and the floor. Any other value a rule
+        about the agent moves one cell does, not only the focus values (values once alone in
         the map): balls seen two at a time from the first view never are."""
         self.verdicts: dict[tuple, bool] = {}
         self.refused = 0
@@ -54,12 +55,12 @@ class Caution:
         """False when the step from ``before`` to ``after`` moves an object one cell, by a
         rule about the agent, to where the agent's rules cannot bring it back."""
         old, new = before.cells, after.cells
-        objects = self.objects
+        not_objects = self.not_objects
         width = self.predictor.width
         candidates = []
         for cell in after.changed:
             code = new[cell]
-            if code in objects:
+            if code not in not_objects:
                 for step in (1, -1, width, -width):
                     origin = cell + step
                     if old[origin] == code and new[origin] != code:
