@@ -136,6 +136,9 @@ _OPTIONS: dict[str, object] = {
         "Follow the last plan without a new search while its rules and the world are as it "
         "foresaw."),
     "cheap_ties": "Of plans equally short, take the one whose steps have cost fewer timesteps.",
+    "recall_layouts": (
+        "An episode that begins as the last one did starts from the map the last one first "
+        "saw."),
     "learn_no_change": "Learn from an action it has no rule for yet even when nothing changes.",
     "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
     "explain_slips": (

@@ -488,3 +488,60 @@ def test_an_action_without_a_rule_is_learned_from_even_when_nothing_changes(on):
     agent.take("left")  # a move into the wall: moves learn from what they change, as before
     agent.learn(Observation(CORRIDOR, (0, 0), (1, 1), (0, 1), 0, False))
     assert not any(r.action == "left" for r in agent.knowledge.rules)
+
+
+SOKOBAN_ROOM = """name: two boxes
+episode-length: 300
+ends-when-gone: box
+map:
+oooooooooooo
+o          o
+o o= #     o
+o=# o x o  o
+o          o
+oo         o
+oooooooooooo
+"""
+
+
+def sokoban_run(recall: bool, steps: int):
+    from nace_cli.runner import prepare, run
+    from nace_cli.world.level import parse_level
+    env, agent = prepare(parse_level(SOKOBAN_ROOM), AgentConfig(recall_layouts=recall), 1)
+    return agent, run(env, agent, steps, seed=1)
+
+
+def test_an_episode_that_begins_as_the_last_did_begins_with_the_map_the_last_first_saw():
+    """Both boxes placed, the room is laid out anew, and the agent's view at the start is the
+    same as before: it believes the rest of the room is as it first saw it last time, and
+    goes for the boxes instead of looking for them again."""
+    recalling, result = sokoban_run(True, 300)
+    forgetting, plain = sokoban_run(False, 300)
+    assert result.episodes >= 10 and result.score >= 2 * plain.score
+    assert result.behaviours["CURIOUS"] < plain.behaviours["CURIOUS"] / 2
+    # an episode's first view showed only part of the room; the rest is remembered
+    begun = recalling._first_sight
+    assert (begun.time >= 0).sum() > recalling.belief.seen_now.sum()
+
+
+def test_only_an_episode_that_begins_as_the_last_did_begins_with_its_map():
+    spec = EnvSpec("room", MOVES, ("score",), (3, 5), (3, 3), True, True, None)
+    agent = NaceAgent(spec, AgentConfig(), seed=1)
+
+    def begin(window: tuple[str, ...], at: tuple[int, int]):
+        agent.start(Observation(window, (0, 0), at, (0,), 0, False))
+
+    begin(("ooo", "ox ", "o  "), (1, 1))
+    agent.learn(Observation(("oooo", " x  ", "    "), (0, 1), (1, 2), (0,), 0, False))
+    assert agent.belief.rows() == ["ooooo", "o x  ", "o    "]
+    begin(("ooo", "ox ", "o  "), (1, 1))  # as before: the cells seen next are believed too
+    assert agent.belief.rows() == ["ooooo", "ox   ", "o    "]
+    assert agent.belief.last_seen[0, 4] == 2  # seen then, not now
+    # a recalled cell seen to hold something else: another layout, the rest is unknown again
+    agent.learn(Observation(("ooo", " xo", "   "), (0, 1), (1, 2), (0,), 0, False))
+    assert agent.belief.rows() == ["oooo.", "o xo.", "o   ."]
+    begin(("ooo", "ox ", "o  "), (1, 1))  # and is not recalled at the next such start
+    assert agent.belief.rows() == ["ooo..", "ox ..", "o  .."]
+    agent.learn(Observation(("oooo", " x  ", "    "), (0, 1), (1, 2), (0,), 0, False))
+    begin(("ooo", "o x", "o  "), (1, 2))  # another start
+    assert agent.belief.rows() == ["ooo..", "o x..", "o  .."]

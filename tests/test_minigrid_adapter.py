@@ -190,15 +190,19 @@ def test_running_out_of_time_ends_the_episode_as_a_time_out():
     assert "time out" in observation.events and "goal reached" not in observation.events
 
 
-def test_an_episode_boundary_clears_the_map_and_keeps_the_rules():
+@pytest.mark.parametrize("recall", [False, True])
+def test_an_episode_boundary_clears_the_map_and_keeps_the_rules(recall):
+    """Empty-5x5 begins every episode the same way: with ``recall_layouts`` the agent
+    believes the rest of the room is as it saw it last time, else it starts from its view."""
     world = MiniGridWorld("MiniGrid-Empty-5x5-v0")
-    agent = NaceAgent(world.spec, AgentConfig(), seed=0)
+    agent = NaceAgent(world.spec, AgentConfig(recall_layouts=recall), seed=0)
     agent.start(world.reset(0))
     for action in ("right", "right", "down", "down"):
         agent.decide()
         agent.learn(world.step(action))
     rules = dict(agent.knowledge.rules)
     assert rules
+    seen = agent.belief.rows()
     start = world.reset()
     agent.start(start)
     assert agent.knowledge.rules.keys() == rules.keys()
@@ -206,7 +210,15 @@ def test_an_episode_boundary_clears_the_map_and_keeps_the_rules():
     for r, line in enumerate(agent.belief.rows()):
         for c, glyph in enumerate(line):
             inside = 0 <= r - top < len(start.window) and 0 <= c - left < len(start.window[0])
-            assert glyph == (start.window[r - top][c - left] if inside else ".")
+            if inside and start.window[r - top][c - left] != ".":
+                assert glyph == start.window[r - top][c - left]
+            elif recall:
+                assert glyph == seen[r][c] or seen[r][c] == "@"
+            else:
+                assert glyph == "."
+    known = sum(glyph != "." for line in agent.belief.rows() for glyph in line)
+    in_view = sum(glyph != "." for line in start.window for glyph in line)
+    assert known > in_view if recall else known == in_view
 
 
 def test_unknown_object_types_and_colours_get_a_fallback_glyph():
@@ -370,10 +382,12 @@ def test_the_agent_learns_to_put_the_key_down_to_carry_the_ball():
 
 def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns():
     """A MiniGrid turn costs a timestep, a move the agent's way none extra: an agent that
-    prefers the cheaper of equally short plans finishes more episodes in the same budget."""
+    prefers the cheaper of equally short plans finishes more episodes in the same budget
+    (each episode from an empty map: a recalled one holds the goal from the first step)."""
     def run(cheap_ties: bool):
         settings = EvalSettings("minigrid:MiniGrid-Empty-8x8-v0", timesteps=1000, runs=1,
-                                seed=1, config=AgentConfig(cheap_ties=cheap_ties))
+                                seed=1, config=AgentConfig(cheap_ties=cheap_ties,
+                                                           recall_layouts=False))
         return evaluate_run(settings, 1)
     cheap, plain = run(True), run(False)
     assert len(cheap.episodes) > len(plain.episodes)

@@ -15,7 +15,7 @@ from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
 from nace_cli.agent.predictor import Prediction, Predictor, signature
 from nace_cli.agent.rules import Rule, direction_word, faces_a_way
-from nace_cli.agent.state import PAD, UNKNOWN, Belief, Codebook
+from nace_cli.agent.state import PAD, UNKNOWN, Belief, Codebook, FirstSight
 from nace_cli.world.env import EnvSpec, Observation
 
 BEHAVIOURS = ("ACHIEVE", "CURIOUS", "EXPLORE", "BABBLE")
@@ -48,6 +48,8 @@ class NaceAgent:
         self.rng = np.random.default_rng([seed, 1])  # its own stream, apart from the world's
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
+        self._first_sight = FirstSight(self.belief)
+        """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
         self.knowledge = knowledge if knowledge is not None else Knowledge()
         self.focus = focus if focus is not None else Focus()
         rotations = spec.symmetric if config.rotations is None else config.rotations
@@ -96,8 +98,15 @@ class NaceAgent:
 
     # --- observing and learning -----------------------------------------------------------
     def start(self, observation: Observation) -> None:
-        """The first observation of an episode: the map starts empty, the rules stay."""
+        """The first observation of an episode: the map starts empty, the rules stay. With
+        ``recall_layouts``, an episode that begins as the last one did (the agent in the same
+        place, seeing the same) starts from the map as the last episode first saw it."""
+        begun = (observation.origin, observation.window, observation.agent,
+                 tuple(observation.values))
+        same = self._first_sight.begin(begun)
         self.belief.forget()
+        if same and self.config.recall_layouts:
+            self.belief.recall(self._first_sight)
         self.last_decision = None  # a plan of the last episode means nothing in this one
         self._previous = None
         self._overdue = None
@@ -105,6 +114,7 @@ class NaceAgent:
         self.last_step = observe(self.belief, observation, None, None,
                                  self.config.state_tracking)
         self._observed += 1
+        self._first_sight.note(self.belief)
         self._track_focus(self.last_step)
 
     def learn(self, observation: Observation) -> StepChanges:
@@ -117,6 +127,7 @@ class NaceAgent:
         step = observe(self.belief, observation, action, self._expected_grid,
                        self.config.state_tracking, self._unsure, self._foreseen)
         self._observed += 1
+        self._first_sight.note(self.belief)
         shift = (observation.agent[0] - was_at[0], observation.agent[1] - was_at[1])
         if action is not None:
             self._all_moves.setdefault(action, Counter())[shift] += 1

@@ -58,6 +58,10 @@ class AgentConfig:
     timesteps after the step before them (on MiniGrid, a move the way the agent already faces
     costs one timestep, a turn about three); where every step costs the same, as on the
     shipped levels, nothing changes."""
+    recall_layouts: bool = True
+    """When an episode begins exactly as the last one did (the agent in the same place,
+    seeing the same), believe the rest of the map is as the last episode first saw it, until
+    seen otherwise; where layouts change between episodes the view seldom matches."""
     learn_no_change: bool = True
     """An action done facing a way (``drop-left``) with no rule yet for what it does to the
     agent (with what it carries) is learned from even when nothing changes: the agent's cell
@@ -132,6 +136,7 @@ PAPER_SETTINGS = {
     "keep_unchanged_plans": False,
     "learn_no_change": False,
     "cheap_ties": False,
+    "recall_layouts": False,
     "explain_slips": False,
     "slips_by_moves": False,
     "slips_as_done": False,

@@ -84,3 +84,63 @@ class Belief:
         self.grid[:] = UNKNOWN
         self.last_seen[:] = -1
         self.seen_now[:] = False
+
+    def recall(self, layout: "FirstSight") -> None:
+        """Believe the map is as ``layout`` first saw it, each cell seen when it was then."""
+        self.grid[:] = layout.grid
+        self.last_seen[:] = layout.time
+        layout.recalled = layout.time >= 0
+
+    def unlearn(self, cells: np.ndarray) -> None:
+        """Take back what was believed of ``cells`` (a mask of the map): unknown again."""
+        self.inner[cells] = UNKNOWN
+        self.last_seen[cells] = -1
+
+
+class FirstSight:
+    """What each cell held when it was first seen in an episode, and when: the layout the
+    episode began with, as far as the agent saw it before changing it. Kept with the view
+    the episode began with, so that an episode that begins with the same view can be
+    believed to begin with the same layout, until a cell is seen to hold something else."""
+
+    def __init__(self, belief: Belief) -> None:
+        self.grid = np.zeros_like(belief.grid)
+        self.time = np.full(belief.last_seen.shape, -1, dtype=np.int64)
+        self.start: Optional[tuple] = None
+        """The first observation of the episode: where the agent was and what it saw."""
+        self.recalled = np.zeros(belief.last_seen.shape, dtype=bool)
+        """The cells the map holds from an earlier episode, not seen in this one yet."""
+
+    def begin(self, start: tuple) -> bool:
+        """A new episode that begins with ``start``; True when the last one began so too
+        (then what was seen then is kept and added to), else it starts over."""
+        self.recalled[:] = False
+        if start == self.start:
+            return True
+        self.grid[:] = UNKNOWN
+        self.time[:] = -1
+        self.start = start
+        return False
+
+    def note(self, belief: Belief) -> None:
+        """Keep what ``belief`` sees now of the cells not seen before, but the agent's own:
+        it moves on, and the cell it stands on is seen first with the agent in it. Where a
+        cell recalled from an earlier episode is seen to hold something else, this is
+        another layout: the rest of what was recalled is unknown again, and what was kept
+        is let go."""
+        inner = self.grid[PAD:PAD + belief.height, PAD:PAD + belief.width]
+        seen = belief.seen_now.copy()
+        seen[belief.agent] = False  # it stands where the floor was seen
+        if self.recalled.any():
+            self.recalled[belief.agent] = False
+            if (seen & self.recalled & (belief.inner != inner)).any():
+                belief.unlearn(self.recalled & ~seen)
+                self.recalled[:] = False
+                self.grid[:] = UNKNOWN
+                self.time[:] = -1
+                self.start = None
+            else:
+                self.recalled &= ~seen
+        fresh = seen & (inner == UNKNOWN)
+        inner[fresh] = belief.inner[fresh]
+        self.time[fresh] = belief.time
