@@ -131,6 +131,8 @@ _OPTIONS: dict[str, object] = {
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),
+    "wary_experiments": (
+        "Try last the experiments that might push an object where it cannot be pushed back."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
     "keep_unchanged_plans": (
         "Follow the last plan without a new search while its rules and the world are as it "

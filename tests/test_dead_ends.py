@@ -159,3 +159,59 @@ oooooooo
     assert not caution.allows(start, against_wall, "right")
     down = predictor.predict(start.cells, start.anchors, start.inventory, "down")
     assert down is not None and caution.allows(start, down, "down")  # moves no ball
+
+
+SOKOBAN_ROOM = """name: two boxes by walls
+episode-length: 300
+ends-when-gone: box
+map:
+oooooooooooo
+o     ooo  o
+o       x  o
+o=#        o
+o      #= oo
+o          o
+oooooooooooo
+"""
+
+
+def test_the_first_push_of_a_box_is_not_toward_a_wall_while_other_experiments_are_left():
+    """Before it has pushed anything, the agent's rules cannot say whether a push can be
+    undone. Pushed down into the bottom row (the wall below not yet seen), the box beside
+    its target can never be pushed up onto it; a wary agent tries that experiment last."""
+    def score(wary: bool) -> int:
+        world = GridWorld(parse_level(SOKOBAN_ROOM))
+        agent = NaceAgent(world.spec, AgentConfig(wary_experiments=wary), seed=1)
+        stepper = AgentRun(world, agent, seed=1)
+        stepper.run(300)
+        return stepper.finish().score
+    assert score(True) >= 20
+    assert score(False) <= 1
+
+
+def test_an_untried_push_is_risky_toward_a_wall_but_not_toward_another_ball_or_the_edge():
+    level = """map:
+oooooooo
+o      o
+o  x   o
+o 0 0 0o
+o      o
+oooooooo
+"""
+    agent, _ = scripted(level, "lr")  # it has moved, but never touched a ball
+    predictor, _ = agent.model()
+    caution = agent.caution(predictor)
+
+    def risky(at, action, ball=(3, 2)):
+        return caution.risky(predicted(agent, at, ball), action)
+
+    assert risky((2, 2), "down")          # into the bottom row, a wall past it
+    assert risky((3, 3), "left")          # the ball beside the left wall: pushed into it
+    assert not risky((1, 2), "down", (2, 2))  # floor past it: it can be pushed back
+    assert not risky((3, 3), "right", (3, 4))  # another ball past it, which would move too
+    assert risky((3, 5), "right", (3, 6))  # beyond it a cell not seen yet, inside the map
+    # walls are never seen to change, but the map's edge has nothing beyond them
+    assert not risky((1, 4), "up", (3, 2))
+    pushed, _ = scripted(level, "ldd")  # the first push: balls are known to move now
+    caution = pushed.caution(pushed.model()[0])
+    assert not caution.risky(predicted(pushed, (2, 2), (3, 2)), "down")

@@ -49,6 +49,10 @@ class NaceAgent:
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
         self._first_sight = FirstSight(self.belief)
+        inside = np.zeros_like(self.belief.grid)
+        inside[PAD:PAD + self.belief.height, PAD:PAD + self.belief.width] = 1
+        self._inside = inside.tobytes()
+        """Which flat cells of the padded map lie inside it."""
         """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
         self.knowledge = knowledge if knowledge is not None else Knowledge()
         self.focus = focus if focus is not None else Focus()
@@ -90,6 +94,9 @@ class NaceAgent:
         """How far each action has moved the agent, and how often."""
         self._all_moves: dict[str, Counter] = {}
         """The same, slips included, and steps that did not move it (``slips_by_moves``)."""
+        self._met: set[int] = set()
+        """Values the agent has walked into, or seen change whatever changed them (a ball it
+        pushed, a cat): a first contact with them is news no more (``wary_experiments``)."""
         self._left_behind: Counter = Counter()
         """Values the agent has left behind where it stood: the most common is the floor."""
         self._overdue: Optional[int] = None
@@ -122,6 +129,9 @@ class NaceAgent:
         action = self.last_decision.action if self.last_decision else None
         was_at = self.belief.agent
         entered = int(self.belief.grid.flat[self.belief.flat(observation.agent)])
+        way = DIRECTION.get(action)
+        toward = None if way is None else \
+            int(self.belief.grid.flat[self.belief.flat((was_at[0] + way[0], was_at[1] + way[1]))])
         decided_with = self._model if self._model is not None and \
             self._model[0] == self._observed else None
         step = observe(self.belief, observation, action, self._expected_grid,
@@ -155,6 +165,8 @@ class NaceAgent:
             left = int(self.belief.grid.flat[self.belief.flat(was_at)])
             if left:
                 self._left_behind[left] += 1
+        if learning and toward is not None:
+            self._met.add(toward)
         if learning:
             spent, times = self._costs.get((self._previous, action), (0, 0))
             self._costs[(self._previous, action)] = (spent + observation.timesteps, times + 1)
@@ -253,6 +265,9 @@ class NaceAgent:
     def _track_focus(self, step: StepChanges) -> None:
         belief = self.belief
         self.focus.update(belief.inner, step.changed, self.codebook, belief.agent)
+        if step.changed.any():
+            inner = step.before[PAD:PAD + belief.height, PAD:PAD + belief.width]
+            self._met.update(np.unique(inner[step.changed]).tolist())
 
     # --- planning and acting --------------------------------------------------------------
     def predictor(self) -> Predictor:
@@ -449,7 +464,9 @@ class NaceAgent:
         found = search(predictor, start, self.spec.actions, age, config.horizon,
                        config.queue_bound, config.max_states, self.loss_steps(),
                        caution.allows if caution is not None else None, orders,
-                       self._previous)
+                       self._previous,
+                       caution.risky if caution is not None and config.wary_experiments
+                       else None)
         if caution is not None and caution.refused and found.achieve is None and (
                 found.curious is None or found.curious.score >= config.curiosity_ceiling):
             # no experiment is left that can be undone: one that cannot is better than none
@@ -490,7 +507,7 @@ class NaceAgent:
         if not self.config.cautious_experiments or floor is None:
             return None
         moves = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
-        return Caution(predictor, moves, self._stand_on, floor)
+        return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside)
 
     def _floor(self) -> Optional[int]:
         """The code of what the agent most often leaves behind where it stood; None before
@@ -560,6 +577,9 @@ class NaceAgent:
         untried = any(not predictor.knows(action, self.belief.inventory)
                       for action in self.spec.actions)
         curious = found.curious
+        if found.risky is not None and (curious is None or
+                                        curious.score >= self.config.curiosity_ceiling):
+            curious = found.risky  # no other experiment is left
         if curious is not None and curious.score < self.config.curiosity_ceiling:
             if not untried or self.rng.random() >= self.config.babble_share:
                 return "CURIOUS", curious

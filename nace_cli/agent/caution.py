@@ -11,6 +11,11 @@ step leads to. A step that brings a gain is not asked (the gain is what the obje
 nor is the last, unsure step of a curious plan: it is the experiment itself, and what it
 does is not known, so neither is whether it can be undone.
 
+The first push of a box is such an experiment: before it, no rule says that boxes move,
+so none can say whether a push could be undone. With ``wary_experiments`` the planner tries
+last the experiments that walk into something not met yet, with room beyond it and
+nothing the agent can stand on past that (:meth:`Caution.risky`).
+
 Everything it uses is learned: which cells the agent can stand on (values it has stepped
 onto), what it leaves behind when it moves (the floor), how far each action moves it, and what
 each action does (its rules). An object is any value the agent's rules move one cell but the
@@ -22,8 +27,9 @@ not moves (a key spent in a door is gone, and so is the way to the other door).
 from __future__ import annotations
 
 from collections import deque
-from typing import Iterable
+from typing import Iterable, Optional
 
+from nace_cli.agent.hypothesizer import DIRECTION
 from nace_cli.agent.predictor import Prediction, Predictor
 from nace_cli.agent.state import UNKNOWN
 
@@ -36,17 +42,27 @@ class Caution:
     per decision, with what the agent has learned of where it can stand and how it moves."""
 
     def __init__(self, predictor: Predictor, moves: dict[str, tuple[int, int]],
-                 stand_on: Iterable[int], floor: int) -> None:
+                 stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
+                 inside: Optional[bytes] = None) -> None:
         self.predictor = predictor
         width = predictor.width
         self.moves = tuple((action, dr * width + dc) for action, (dr, dc) in moves.items())
         """Each action that moves the agent, with the flat step it moves it by."""
+        self.steps = dict(self.moves)
         self.stand_on = frozenset(stand_on)
         self.floor = floor
         self.not_objects = frozenset((UNKNOWN, predictor.self_code, floor))
         """What never counts as an object: the agent and the floor. Any other value a rule
         about the agent moves one cell does, not only the focus values (values once alone in
         the map): balls seen two at a time from the first view never are."""
+        self.untouched = frozenset(range(256)) - frozenset(met) - self.not_objects - \
+            self.stand_on
+        """Values the agent has never walked into nor stood on, and never seen to change:
+        what a first push would be the first news of (a box; not a ball that rolls by
+        itself, nor a wall once bumped into)."""
+        self.inside = inside
+        """Which flat cells lie inside the map (1) rather than in its padding (0); none
+        given: all of them."""
         self.verdicts: dict[tuple, bool] = {}
         self.refused = 0
         """Steps refused so far: whether a search without caution could find more."""
@@ -78,6 +94,36 @@ class Caution:
                 self.refused += 1
                 return False
         return True
+
+    def risky(self, before: Prediction, action: str) -> bool:
+        """Whether the unsure step ``action`` from ``before`` walks the agent into something
+        ``untouched`` that, were it pushed on a cell, might not be pushed straight back:
+        the cell beyond it is floor or not seen yet (inside the map: a wall on the map's
+        edge has nothing beyond it), and the one past that is nothing the agent can stand
+        on (a wall, or a cell not seen yet) nor another of its kind. What the step does is
+        not known, so caution cannot ask the rules whether it can be undone; it can only
+        try it last."""
+        step = self.steps.get(action)
+        if step is None:  # not seen to move yet: the way its name says (``EnvSpec.actions``)
+            way = DIRECTION.get(action)
+            if way is None:
+                return False
+            step = way[0] * self.predictor.width + way[1]
+        cells = before.cells
+        me = self.predictor.self_code
+        for at in before.anchors:
+            if cells[at] == me:
+                into = at + step
+                code = cells[into]
+                if code not in self.untouched:
+                    return False
+                beyond = into + step
+                room = cells[beyond] == self.floor or (
+                    cells[beyond] == UNKNOWN and (self.inside is None or self.inside[beyond]))
+                past = cells[beyond + step]
+                # another of the same kind past it would move as it does, were it pushed
+                return room and past not in self.stand_on and past != code
+        return False
 
     def _undoable(self, state: Prediction, origin: int, target: int) -> bool:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into

@@ -46,6 +46,10 @@ class AgentConfig:
     """Leave out of curious and exploring plans any certain step that moves an object where
     the agent's rules cannot move it back (a ball pushed against a wall), as long as some
     other experiment is left."""
+    wary_experiments: bool = True
+    """With ``cautious_experiments``: of experiments, try last those that walk into
+    something which, were it pushed on, might not be pushed straight back (the cell past it
+    a wall, or not seen yet): the first push of a box is an experiment too."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
@@ -132,6 +136,7 @@ PAPER_SETTINGS = {
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,
+    "wary_experiments": False,
     "behind_blockers": False,
     "keep_unchanged_plans": False,
     "learn_no_change": False,

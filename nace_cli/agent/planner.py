@@ -36,6 +36,8 @@ class SearchResult:
     curious: Optional[Plan] = None
     explore: Optional[Plan] = None
     states: int = 0
+    risky: Optional[Plan] = None
+    """The best curious plan of those that ``risky`` set apart (see :func:`search`)."""
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
@@ -43,7 +45,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            max_states: int, loss_steps: float = 0.0,
            allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None,
            orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
-           first: Optional[str] = None) -> SearchResult:
+           first: Optional[str] = None,
+           risky: Optional[Callable[[Prediction, str], bool]] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -51,19 +54,21 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     certain step that brings no gain; the search goes on from no state it refuses.
     ``orders``, where given, is the order to try the actions in after each action (after
     ``first`` at the start): of plans equally short, the search finds first the one whose
-    steps come first in those orders."""
+    steps come first in those orders. ``risky(state, action)``, where given, is asked of
+    the unsure last step of a curious plan that would be the best so far: the plans it holds
+    risky are kept apart, as ``SearchResult.risky``."""
     collecting = gc.isenabled()
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first)
+                       loss_steps, allows, orders, first, risky)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first) -> SearchResult:
+            allows, orders, first, risky) -> SearchResult:
     result = SearchResult()
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
@@ -89,7 +94,11 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 return result
             if predicted.certainty < 1.0:
                 if result.curious is None or predicted.certainty < result.curious.score:
-                    result.curious = Plan(plan_actions, predicted, predicted.certainty)
+                    if risky is not None and risky(state, action):
+                        if result.risky is None or predicted.certainty < result.risky.score:
+                            result.risky = Plan(plan_actions, predicted, predicted.certainty)
+                    else:
+                        result.curious = Plan(plan_actions, predicted, predicted.certainty)
                 continue
             key = (predicted.cells, predicted.inventory)
             if key in seen:
