@@ -132,7 +132,7 @@ _OPTIONS: dict[str, object] = {
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),
     "wary_experiments": (
-        "Try last the experiments that might push an object where it cannot be pushed back."),
+        "Make a first contact (a box's first push) from a side where it could be undone."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
     "keep_unchanged_plans": (
         "Follow the last plan without a new search while its rules and the world are as it "
@@ -141,6 +141,7 @@ _OPTIONS: dict[str, object] = {
     "recall_layouts": (
         "An episode that begins as the last one did starts from the map the last one first "
         "saw."),
+    "skip_cut_short": "Learn nothing from a step on which the episode's time ran out.",
     "learn_no_change": "Learn from an action it has no rule for yet even when nothing changes.",
     "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
     "explain_slips": (

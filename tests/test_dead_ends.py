@@ -203,7 +203,7 @@ oooooooo
     caution = agent.caution(predictor)
 
     def risky(at, action, ball=(3, 2)):
-        return caution.risky(predicted(agent, at, ball), action)
+        return caution.contact(predicted(agent, at, ball), action)[1]
 
     assert risky((2, 2), "down")          # into the bottom row, a wall past it
     assert risky((3, 3), "left")          # the ball beside the left wall: pushed into it
@@ -214,4 +214,5 @@ oooooooo
     assert not risky((1, 4), "up", (3, 2))
     pushed, _ = scripted(level, "ldd")  # the first push: balls are known to move now
     caution = pushed.caution(pushed.model()[0])
-    assert not caution.risky(predicted(pushed, (2, 2), (3, 2)), "down")
+    assert caution.contact(predicted(pushed, (2, 2), (3, 2)), "down") == \
+        (pushed.belief.flat((3, 2)), False)

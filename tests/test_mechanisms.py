@@ -545,3 +545,23 @@ def test_only_an_episode_that_begins_as_the_last_did_begins_with_its_map():
     agent.learn(Observation(("oooo", " x  ", "    "), (0, 1), (1, 2), (0,), 0, False))
     begin(("ooo", "o x", "o  "), (1, 2))  # another start
     assert agent.belief.rows() == ["ooo..", "o x..", "o  .."]
+
+
+@pytest.mark.parametrize("skip", [True, False])
+def test_a_step_the_time_ran_out_on_teaches_nothing(skip):
+    """A MiniGrid move whose turn takes the episode's last timestep never steps forward: the
+    step looks like a move that does nothing, and is not one."""
+    spec = EnvSpec("room", MOVES, ("score",), (3, 6), (3, 6), True, True, None)
+    agent = NaceAgent(spec, AgentConfig(skip_cut_short=skip), seed=1)
+    agent.start(Observation(("oooooo", "ox   o", "oooooo"), (0, 0), (1, 1), (0,), 0, False))
+    agent.decide()
+    agent.take("right")
+    agent.learn(Observation(("oooooo", "o x  o", "oooooo"), (0, 0), (1, 2), (0,), 0, False))
+    learned = {rule: (e.positive, e.negative) for rule, e in agent.knowledge.rules.items()}
+    assert learned
+    agent.decide()
+    agent.take("right")
+    agent.learn(Observation(("oooooo", "o x  o", "oooooo"), (0, 0), (1, 2), (0,), 0, True,
+                            timed_out=True))
+    after = {rule: (e.positive, e.negative) for rule, e in agent.knowledge.rules.items()}
+    assert (after == learned) is skip

@@ -150,9 +150,12 @@ class NaceAgent:
             self._slips += self.slipped is not None
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
-        learning = action is not None and self.slipped is None
+        # nor from a step the time ran out on: the world may have cut the action short (a
+        # MiniGrid move that turned with the last timestep and never stepped forward)
+        cut_short = self.config.skip_cut_short and observation.timed_out
+        learning = action is not None and self.slipped is None and not cut_short
         lesson = (step, self._applied) if learning else None
-        if self.slipped is not None and self.config.slips_as_done and \
+        if self.slipped is not None and self.config.slips_as_done and not cut_short and \
                 step.values_before != step.values_after:
             # ... but a slip that gained or lost is a step of the action it went as, and
             # is learned from as one: a gain may be rare (a catch)
@@ -465,7 +468,7 @@ class NaceAgent:
                        config.queue_bound, config.max_states, self.loss_steps(),
                        caution.allows if caution is not None else None, orders,
                        self._previous,
-                       caution.risky if caution is not None and config.wary_experiments
+                       caution.contact if caution is not None and config.wary_experiments
                        else None)
         if caution is not None and caution.refused and found.achieve is None and (
                 found.curious is None or found.curious.score >= config.curiosity_ceiling):
@@ -577,9 +580,6 @@ class NaceAgent:
         untried = any(not predictor.knows(action, self.belief.inventory)
                       for action in self.spec.actions)
         curious = found.curious
-        if found.risky is not None and (curious is None or
-                                        curious.score >= self.config.curiosity_ceiling):
-            curious = found.risky  # no other experiment is left
         if curious is not None and curious.score < self.config.curiosity_ceiling:
             if not untried or self.rng.random() >= self.config.babble_share:
                 return "CURIOUS", curious

@@ -12,9 +12,10 @@ nor is the last, unsure step of a curious plan: it is the experiment itself, and
 does is not known, so neither is whether it can be undone.
 
 The first push of a box is such an experiment: before it, no rule says that boxes move,
-so none can say whether a push could be undone. With ``wary_experiments`` the planner tries
-last the experiments that walk into something not met yet, with room beyond it and
-nothing the agent can stand on past that (:meth:`Caution.risky`).
+so none can say whether a push could be undone. With ``wary_experiments``, where the
+experiment chosen walks into something not met yet, with room beyond it and nothing the
+agent can stand on past that, the planner makes the same contact from another side where
+there is one (:meth:`Caution.contact`).
 
 Everything it uses is learned: which cells the agent can stand on (values it has stepped
 onto), what it leaves behind when it moves (the floor), how far each action moves it, and what
@@ -95,19 +96,20 @@ class Caution:
                 return False
         return True
 
-    def risky(self, before: Prediction, action: str) -> bool:
-        """Whether the unsure step ``action`` from ``before`` walks the agent into something
-        ``untouched`` that, were it pushed on a cell, might not be pushed straight back:
-        the cell beyond it is floor or not seen yet (inside the map: a wall on the map's
-        edge has nothing beyond it), and the one past that is nothing the agent can stand
-        on (a wall, or a cell not seen yet) nor another of its kind. What the step does is
-        not known, so caution cannot ask the rules whether it can be undone; it can only
-        try it last."""
+    def contact(self, before: Prediction, action: str) -> tuple[int, bool]:
+        """The cell the unsure step ``action`` from ``before`` walks the agent into, and
+        whether that is risky: what stands there is ``untouched``, and were it pushed on a
+        cell it might not be pushed straight back, since the cell beyond it is floor or not
+        seen yet (inside the map: a wall on the map's edge has nothing beyond it) and the one
+        past that is nothing the agent can stand on (a wall, or a cell not seen yet) nor
+        another of its kind. What the step does is not known, so caution cannot ask the
+        rules whether it can be undone; it can only make the same contact from another
+        side. (-1, False) for an action that moves the agent no known way."""
         step = self.steps.get(action)
         if step is None:  # not seen to move yet: the way its name says (``EnvSpec.actions``)
             way = DIRECTION.get(action)
             if way is None:
-                return False
+                return -1, False
             step = way[0] * self.predictor.width + way[1]
         cells = before.cells
         me = self.predictor.self_code
@@ -116,14 +118,14 @@ class Caution:
                 into = at + step
                 code = cells[into]
                 if code not in self.untouched:
-                    return False
+                    return into, False
                 beyond = into + step
                 room = cells[beyond] == self.floor or (
                     cells[beyond] == UNKNOWN and (self.inside is None or self.inside[beyond]))
                 past = cells[beyond + step]
                 # another of the same kind past it would move as it does, were it pushed
-                return room and past not in self.stand_on and past != code
-        return False
+                return into, room and past not in self.stand_on and past != code
+        return -1, False
 
     def _undoable(self, state: Prediction, origin: int, target: int) -> bool:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into

@@ -47,9 +47,10 @@ class AgentConfig:
     the agent's rules cannot move it back (a ball pushed against a wall), as long as some
     other experiment is left."""
     wary_experiments: bool = True
-    """With ``cautious_experiments``: of experiments, try last those that walk into
-    something which, were it pushed on, might not be pushed straight back (the cell past it
-    a wall, or not seen yet): the first push of a box is an experiment too."""
+    """With ``cautious_experiments``: where the experiment chosen walks into something not
+    met yet which, were it pushed on, might not be pushed straight back (the cell past it a
+    wall, or not seen yet), make the same contact from a side where it could be: the first
+    push of a box is an experiment too."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
@@ -66,6 +67,10 @@ class AgentConfig:
     """When an episode begins exactly as the last one did (the agent in the same place,
     seeing the same), believe the rest of the map is as the last episode first saw it, until
     seen otherwise; where layouts change between episodes the view seldom matches."""
+    skip_cut_short: bool = True
+    """Learn nothing from a step on which the episode's time ran out: the world may have cut
+    the action short (a MiniGrid move whose turn took the last timestep never stepped
+    forward, and looked like a move into the goal that does nothing)."""
     learn_no_change: bool = True
     """An action done facing a way (``drop-left``) with no rule yet for what it does to the
     agent (with what it carries) is learned from even when nothing changes: the agent's cell
@@ -142,6 +147,7 @@ PAPER_SETTINGS = {
     "learn_no_change": False,
     "cheap_ties": False,
     "recall_layouts": False,
+    "skip_cut_short": False,
     "explain_slips": False,
     "slips_by_moves": False,
     "slips_as_done": False,

@@ -36,8 +36,7 @@ class SearchResult:
     curious: Optional[Plan] = None
     explore: Optional[Plan] = None
     states: int = 0
-    risky: Optional[Plan] = None
-    """The best curious plan of those that ``risky`` set apart (see :func:`search`)."""
+
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
@@ -46,7 +45,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None,
            orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
            first: Optional[str] = None,
-           risky: Optional[Callable[[Prediction, str], bool]] = None) -> SearchResult:
+           contact: Optional[Callable[[Prediction, str], tuple[int, bool]]] = None
+           ) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -54,22 +54,25 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     certain step that brings no gain; the search goes on from no state it refuses.
     ``orders``, where given, is the order to try the actions in after each action (after
     ``first`` at the start): of plans equally short, the search finds first the one whose
-    steps come first in those orders. ``risky(state, action)``, where given, is asked of
-    the unsure last step of a curious plan that would be the best so far: the plans it holds
-    risky are kept apart, as ``SearchResult.risky``."""
+    steps come first in those orders. ``contact(state, action)``, where given, says of the
+    unsure last step of a curious plan which cell it walks into and whether walking into it
+    that way is risky; where the curious plan found is risky, the first plan found into the
+    same cell that is not takes its place."""
     collecting = gc.isenabled()
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first, risky)
+                       loss_steps, allows, orders, first, contact)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, risky) -> SearchResult:
+            allows, orders, first, contact) -> SearchResult:
     result = SearchResult()
+    safe: dict[int, Plan] = {}  # the first curious plan into each cell that is not risky
+    into, risky_into = None, False  # the cell the curious plan walks into, and whether risky
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
@@ -93,12 +96,14 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 result.states = len(seen)
                 return result
             if predicted.certainty < 1.0:
+                if contact is not None:
+                    cell, risky = contact(state, action)
+                    if not risky:
+                        safe.setdefault(cell, Plan(plan_actions, predicted, predicted.certainty))
                 if result.curious is None or predicted.certainty < result.curious.score:
-                    if risky is not None and risky(state, action):
-                        if result.risky is None or predicted.certainty < result.risky.score:
-                            result.risky = Plan(plan_actions, predicted, predicted.certainty)
-                    else:
-                        result.curious = Plan(plan_actions, predicted, predicted.certainty)
+                    result.curious = Plan(plan_actions, predicted, predicted.certainty)
+                    if contact is not None:
+                        into, risky_into = cell, risky
                 continue
             key = (predicted.cells, predicted.inventory)
             if key in seen:
@@ -111,6 +116,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 result.explore = Plan(plan_actions, predicted, gained)
             if len(queue) < queue_bound:
                 queue.append((predicted, plan_actions))
+    if risky_into and into in safe:
+        result.curious = safe[into]  # the same experiment, made where it loses nothing
     result.states = len(seen)
     return result
 
