@@ -49,11 +49,11 @@ class NaceAgent:
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
         self._first_sight = FirstSight(self.belief)
+        """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
         inside = np.zeros_like(self.belief.grid)
         inside[PAD:PAD + self.belief.height, PAD:PAD + self.belief.width] = 1
         self._inside = inside.tobytes()
         """Which flat cells of the padded map lie inside it."""
-        """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
         self.knowledge = knowledge if knowledge is not None else Knowledge()
         self.focus = focus if focus is not None else Focus()
         rotations = spec.symmetric if config.rotations is None else config.rotations

@@ -38,7 +38,6 @@ class SearchResult:
     states: int = 0
 
 
-
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            age: Callable[[Prediction], int], horizon: int, queue_bound: int,
            max_states: int, loss_steps: float = 0.0,

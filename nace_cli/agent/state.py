@@ -86,7 +86,8 @@ class Belief:
         self.seen_now[:] = False
 
     def recall(self, layout: "FirstSight") -> None:
-        """Believe the map is as ``layout`` first saw it, each cell seen when it was then."""
+        """Believe the map is as ``layout`` first saw it, each cell seen when it was then;
+        ``layout`` marks those cells as recalled, until they are seen in this episode."""
         self.grid[:] = layout.grid
         self.last_seen[:] = layout.time
         layout.recalled = layout.time >= 0
