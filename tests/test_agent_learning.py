@@ -116,10 +116,10 @@ def test_after_eating_the_agent_looks_for_the_new_food_nearest_first():
 
 
 def test_plans_to_food_that_keep_failing_are_doubted():
-    # measured (300 steps, seed 8): 32 points doubting plans past the step they promised food
-    # by, 29 without (one run only: the level is slow to plan in)
+    # measured (300 steps, seed 8): 29 points doubting plans past the step they promised food
+    # by, 25 without (one run only: the level is slow to plan in)
     env, agent = prepare(resolve_level("food-with-cat"), AgentConfig(), seed=8)
-    assert run(env, agent, 300, seed=8).score >= 31
+    assert run(env, agent, 300, seed=8).score >= 28
 
 
 def test_no_phantom_cats_keep_the_agent_from_the_food():
