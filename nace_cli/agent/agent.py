@@ -113,7 +113,7 @@ class NaceAgent:
         same = self._first_sight.begin(begun)
         self.belief.forget()
         if same and self.config.recall_layouts:
-            self.belief.recall(self._first_sight)
+            self._first_sight.recall(self.belief)
         self.last_decision = None  # a plan of the last episode means nothing in this one
         self._previous = None
         self._overdue = None
@@ -266,6 +266,8 @@ class NaceAgent:
             self.knowledge.losses_end_episodes = True
 
     def _track_focus(self, step: StepChanges) -> None:
+        """What the step shows of the values that deserve attention: which are focus values,
+        and which have been seen to change (``_met``)."""
         belief = self.belief
         self.focus.update(belief.inner, step.changed, self.codebook, belief.agent)
         if step.changed.any():

@@ -97,8 +97,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             if predicted.certainty < 1.0:
                 if contact is not None:
                     cell, risky = contact(state, action)
-                    if not risky:
-                        safe.setdefault(cell, Plan(plan_actions, predicted, predicted.certainty))
+                    if not risky and cell not in safe:
+                        safe[cell] = Plan(plan_actions, predicted, predicted.certainty)
                 if result.curious is None or predicted.certainty < result.curious.score:
                     result.curious = Plan(plan_actions, predicted, predicted.certainty)
                     if contact is not None:

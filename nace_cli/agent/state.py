@@ -85,13 +85,6 @@ class Belief:
         self.last_seen[:] = -1
         self.seen_now[:] = False
 
-    def recall(self, layout: "FirstSight") -> None:
-        """Believe the map is as ``layout`` first saw it, each cell seen when it was then;
-        ``layout`` marks those cells as recalled, until they are seen in this episode."""
-        self.grid[:] = layout.grid
-        self.last_seen[:] = layout.time
-        layout.recalled = layout.time >= 0
-
     def unlearn(self, cells: np.ndarray) -> None:
         """Take back what was believed of ``cells`` (a mask of the map): unknown again."""
         self.inner[cells] = UNKNOWN
@@ -118,10 +111,20 @@ class FirstSight:
         self.recalled[:] = False
         if start == self.start:
             return True
+        self._clear(start)
+        return False
+
+    def recall(self, belief: Belief) -> None:
+        """Make ``belief`` hold the map as first seen, each cell seen when it was then; those
+        cells count as recalled until they are seen in this episode."""
+        belief.grid[:] = self.grid
+        belief.last_seen[:] = self.time
+        self.recalled = self.time >= 0
+
+    def _clear(self, start: Optional[tuple]) -> None:
         self.grid[:] = UNKNOWN
         self.time[:] = -1
         self.start = start
-        return False
 
     def note(self, belief: Belief) -> None:
         """Keep what ``belief`` sees now of the cells not seen before, but the agent's own:
@@ -137,9 +140,7 @@ class FirstSight:
             if (seen & self.recalled & (belief.inner != inner)).any():
                 belief.unlearn(self.recalled & ~seen)
                 self.recalled[:] = False
-                self.grid[:] = UNKNOWN
-                self.time[:] = -1
-                self.start = None
+                self._clear(None)
             else:
                 self.recalled &= ~seen
         fresh = seen & (inner == UNKNOWN)
