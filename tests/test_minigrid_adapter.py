@@ -333,6 +333,36 @@ def test_auto_offers_drop_only_where_more_than_one_thing_can_be_carried():
         MiniGridWorld("MiniGrid-DoorKey-6x6-v0", actions="jump")
 
 
+def test_an_environment_that_takes_only_turns_and_forward_gets_only_moves():
+    # Dynamic-Obstacles takes 3 actions; MiniGrid does pick up, drop or toggle as a left turn
+    world = MiniGridWorld("MiniGrid-Dynamic-Obstacles-6x6-v0")
+    assert world.action_mode == "moves" and world.spec.actions == ("left", "right", "up",
+                                                                    "down")
+    with pytest.raises(TargetError, match="needs drop, which .* does not take"):
+        MiniGridWorld("MiniGrid-Dynamic-Obstacles-6x6-v0", actions="moves+drop")
+    world.reset(0)
+    ball = find(world, "o")
+    row, col = ball
+    for dr, dc, way in ((0, -1, "right"), (0, 1, "left"), (-1, 0, "down"), (1, 0, "up")):
+        if world.full_grid()[row + dr][col + dc] == " ":
+            break
+    place(world, row + dr, col + dc, way)
+    # facing the ball: a move toward it is a forward into it, never a pick up
+    world.core.max_steps = 100
+    observation = world.step(way)
+    assert observation.timesteps == 1 and observation.values[1] == 0
+
+
+def test_a_penalty_minigrid_pays_costs_a_point_and_ends_the_episode():
+    world = MiniGridWorld("MiniGrid-Dynamic-Obstacles-6x6-v0")
+    world.reset(0)
+    place(world, 1, 1, "up")
+    observation = world.step("up")  # forward into the wall above: a collision
+    assert observation.reward == -1 and observation.values[0] == -1
+    assert observation.episode_end and observation.payoff == -1.0
+    assert "penalised" in observation.events
+
+
 def test_drop_puts_the_carried_object_down_where_the_agent_faces_and_only_on_free_floor():
     world = MiniGridWorld("MiniGrid-DoorKey-5x5-v0", actions="moves+drop")
     world.reset(1)

@@ -177,6 +177,9 @@ class MiniGridWorld:
         self.env_id = env_id
         self.slippery = float(slippery or 0.0)
         self.rng = np.random.default_rng(0)
+        self.offered = int(getattr(self.env.action_space, "n", TOGGLE + 1))
+        """How many of MiniGrid's actions the environment takes: some take only the turns and
+        forward (Dynamic-Obstacles), and MiniGrid does any other as a left turn."""
         self.action_mode = self._chosen_mode(actions or "auto")
         """The action mode in use: one of :data:`VERBS` (``auto`` resolved)."""
         self.implicit = self.action_mode != "explicit"
@@ -199,8 +202,15 @@ class MiniGridWorld:
     def _chosen_mode(self, mode: str) -> str:
         if mode not in ACTION_MODES:
             raise TargetError(f"no action mode '{mode}' (modes: {', '.join(ACTION_MODES)})")
+        missing = [verb for verb in VERBS.get(mode, ()) if VERB_ACTION[verb] >= self.offered]
+        if missing:
+            raise TargetError(f"action mode '{mode}' needs {', '.join(missing)}, which "
+                              f"'{self.env_id}' does not take (its actions are the turns "
+                              f"and forward); use --actions moves")
         if mode != "auto":
             return mode
+        if VERB_ACTION["drop"] >= self.offered:
+            return "moves"
         with quiet():  # a look at one layout; every episode reseeds or goes on from reset
             self.env.reset(seed=0)
         carriable = sum(1 for thing in self.core.grid.grid
@@ -262,11 +272,11 @@ class MiniGridWorld:
         elif self.implicit and not (terminated or truncated):
             ahead = self._ahead()
             held = self._held()
-            if ahead[0] in (KEY, BALL, BOX) and held is None:
+            if ahead[0] in (KEY, BALL, BOX) and held is None and PICKUP < self.offered:
                 act(PICKUP)
                 if core.carrying is not None:
                     events.append(f"picked up {carried_name(self._carrying())}")
-            elif ahead[0] == DOOR and (ahead[2] == CLOSED or (
+            elif ahead[0] == DOOR and TOGGLE < self.offered and (ahead[2] == CLOSED or (
                     ahead[2] == LOCKED and held is not None
                     and held[:2] == (KEY, ahead[1]))):  # only the key of the door's colour
                 act(TOGGLE)
@@ -281,6 +291,9 @@ class MiniGridWorld:
         elif terminated and self._under_agent() == LAVA:
             reward = -1
             events.append("fell into lava")
+        elif payoff < 0:
+            reward = -1
+            events.append("penalised")
         if truncated and not terminated:
             events.append("time out")
         self.score += reward
