@@ -542,6 +542,38 @@ def test_prediction_is_unsure_when_the_cell_ahead_holds_an_unseen_glyph(extra):
         assert predictor.predict(start.cells, start.anchors, (), blocked) is None
 
 
+LEAVE_FROM_FLOOR = rule("right", {(-1, 0): " ", (0, 0): "x"}, " ")
+"""Learned walking right with floor behind: the agent's cell becomes free. It holds in full
+wherever the agent has floor behind, whatever lies ahead."""
+
+
+def test_a_step_into_a_cell_not_seen_yet_is_unsure_even_where_leaving_is_certain():
+    # the rule for leaving matches in full, the one for arriving only in part (the cell ahead
+    # is unknown): without the agent persisting, the agent is foreseen nowhere, for certain,
+    # and the way into what it has not seen is a dead end to the planner
+    belief = belief_of("""
+        oooooo
+        o x..o
+        oooooo
+        """)
+    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
+    vanishing = predictor_for(belief, rules)[0]
+    predictor, start = predictor_for(belief, rules, agent_persists=True)
+    before = vanishing.predict(start.cells, start.anchors, (), "right")
+    assert before.certainty == 1.0 and "x" not in "".join(rows_of(belief, before))
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert state.certainty == pytest.approx(0.5)  # as sure as the rule that puts it ahead
+    # where the agent has seen what lies ahead, the arriving rule failed on what it saw:
+    # walking into the wall stays as the rules have it
+    walled = belief_of("""
+        oooooo
+        o xo.o
+        oooooo
+        """)
+    predictor, start = predictor_for(walled, rules, agent_persists=True)
+    assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+
+
 def test_prediction_of_a_reward_and_of_a_loss():
     belief = belief_of("""
         oooooo

@@ -300,7 +300,8 @@ class NaceAgent:
                                     objective, where=self.belief.flat, self_code=self_code,
                                     world_curiosity=config.world_curiosity,
                                     encounter_curiosity=config.encounter_curiosity,
-                                    made_of=made_of, doubtful=doubtful)
+                                    made_of=made_of, doubtful=doubtful,
+                                    agent_persists=config.agent_persists)
         return self._predictor
 
     def confirmations_needed(self) -> int:

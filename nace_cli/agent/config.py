@@ -36,6 +36,11 @@ class AgentConfig:
     """After a gain, every cell not seen since counts as stale as the stalest (whatever the
     gain used up may have reappeared in any of them), so exploring goes to the nearest of them
     rather than to the one seen longest ago."""
+    agent_persists: bool = True
+    """The agent is always somewhere: a step foreseen to take it out of its cell without a
+    rule that puts it in another one in full (a step into a cell not seen yet) is only as
+    certain as the best rule that puts it somewhere; otherwise it vanishes, for certain, and
+    the way into what it has not seen is never tried."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
@@ -138,6 +143,7 @@ PAPER_SETTINGS = {
     "world_curiosity": True,  # the paper's agent is curious about every change it foresees
     "encounter_curiosity": False,
     "stale_after_gain": False,
+    "agent_persists": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,

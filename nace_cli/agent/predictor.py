@@ -18,10 +18,11 @@ results up instead of matching rules.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Optional
 
 from nace_cli.agent.rules import Rule
+from nace_cli.agent.state import UNKNOWN
 
 CACHE_LIMIT = 200_000
 MEMO_LIMIT = 60_000
@@ -54,9 +55,11 @@ class CompiledRule:
     agent walks away from): it can keep a guess off its own cell, but it says nothing about
     the rest of the step."""
 
-    @property
-    def size(self) -> int:
-        return len(self.conditions)
+    size: int = field(init=False)
+    """How many preconditions the rule has (kept, not counted: ranking reads it constantly)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "size", len(self.conditions))
 
     @property
     def changes_values(self) -> bool:
@@ -163,7 +166,8 @@ class Predictor:
                  where: Optional[Callable] = None, self_code: Optional[int] = None,
                  world_curiosity: bool = False, encounter_curiosity: bool = False,
                  made_of: Optional[tuple] = None,
-                 doubtful: Optional[dict[Rule, float]] = None) -> None:
+                 doubtful: Optional[dict[Rule, float]] = None,
+                 agent_persists: bool = False) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``)."""
         self.width = padded_width
@@ -210,6 +214,8 @@ class Predictor:
         """All the predictions rest on (:func:`signature`): two predictors of one signature
         predict the same."""
         self.positional = any(rule.where is not None for rule, _ in rules)
+        self.persistent_code = self_code if agent_persists else None
+        """With ``agent_persists``: the agent's code, which a certain prediction never loses."""
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
@@ -265,6 +271,7 @@ class Predictor:
         encounter_code = self.encounter_code
         best: dict[int, tuple] = {}
         claim = None  # the best-ranked rule that foresees the values change
+        arriving = None  # how well the best rule that puts the agent somewhere matched
         for q in anchors:
             group = by_code.get(cells[q])
             if group is None:
@@ -276,10 +283,13 @@ class Predictor:
                    q if positional else 0)
             found = cache.get(key)
             if found is None:
-                found = cache[key] = _score_around(cells, q, group, encounter_code)
+                found = cache[key] = _score_around(cells, q, group, encounter_code,
+                                                   self.persistent_code)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
-            entries, anchor_claim = found
+            entries, anchor_claim, arrival = found
+            if arrival is not None and (arriving is None or arrival > arriving):
+                arriving = arrival
             for relative, chosen in entries:
                 cell = q + relative
                 held = best.get(cell)
@@ -300,6 +310,15 @@ class Predictor:
                 changed.append(cell)
         if not changed and claim is None and certainty >= 1.0:
             return None
+        persistent = self.persistent_code
+        if persistent is not None and arriving is not None and changed and \
+                all(new[c] != persistent for c in changed) and \
+                all(new[a] != persistent for a in anchors) and \
+                any(cells[a] == persistent for a in anchors):
+            # the agent is always somewhere: a step that foresees it leaving its cell but
+            # arriving nowhere, where a rule would put it into a cell not seen yet, is only
+            # as certain as that rule
+            certainty = min(certainty, arriving)
         # what happens to the values is a matter of the whole step, not of one cell: a rule
         # that foresees a reward counts even where another rule wins its cell
         reward, inventory_after = (0, inventory) if claim is None else \
@@ -325,7 +344,8 @@ class Predictor:
 
 
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
-                  encounter_code: Optional[int] = None) -> tuple:
+                  encounter_code: Optional[int] = None,
+                  persistent_code: Optional[int] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
     rule, say))`` for the best rule of each cell they predict, and the best of them that
     foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
@@ -333,6 +353,9 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     group counts toward the certainty, or in an encounter, where the rule fails to match only
     where ``encounter_code`` (the agent) stands: it would hold but for the agent."""
     best: dict[int, tuple] = {}
+    arrival = None  # the best score of a rule that puts the agent into another cell
+    arriving = persistent_code if persistent_code is not None and \
+        cells[q] == persistent_code else None
     for anchor, compiled in group.entries:
         cell = q - anchor
         if compiled.where is not None and compiled.where != cell:
@@ -347,11 +370,15 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
             else:
                 far += reach
         rank = (matched / compiled.size, compiled.size, far, compiled.expectation, -compiled.order)
+        if arriving is not None and anchor != 0 and compiled.result == arriving and \
+                (arrival is None or rank[0] > arrival) and all(
+                    cells[cell + delta] in (code, UNKNOWN) for delta, code in compiled.conditions):
+            arrival = rank[0]  # it fails only where the agent has not seen
         held = best.get(-anchor)
         if held is None or rank > held[0]:
             best[-anchor] = (rank, compiled)
     if not best:
-        return (), None
+        return (), None, None
     # a rule that only keeps some other cell as it is does not set the bar: that the wall
     # behind the agent stays a wall says nothing about the cell it steps into
     top = max((rank[0] for rank, compiled in best.values() if not compiled.inert),
@@ -374,4 +401,5 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         entries.append((relative, (rank, compiled, say)))
     claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
               if compiled.changes_values]
-    return tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None
+    return (tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None,
+            arrival)
