@@ -346,6 +346,8 @@ def test_an_environment_that_takes_only_turns_and_forward_gets_only_moves():
     for dr, dc, way in ((0, -1, "right"), (0, 1, "left"), (-1, 0, "down"), (1, 0, "up")):
         if world.full_grid()[row + dr][col + dc] == " ":
             break
+    else:
+        pytest.fail("no free cell beside the ball")
     place(world, row + dr, col + dc, way)
     # facing the ball: a move toward it is a forward into it, never a pick up
     world.core.max_steps = 100

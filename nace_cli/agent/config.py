@@ -37,10 +37,10 @@ class AgentConfig:
     gain used up may have reappeared in any of them), so exploring goes to the nearest of them
     rather than to the one seen longest ago."""
     agent_persists: bool = True
-    """The agent is always somewhere: a step foreseen to take it out of its cell without a
-    rule that puts it in another one in full (a step into a cell not seen yet) is only as
-    certain as the best rule that puts it somewhere; otherwise it vanishes, for certain, and
-    the way into what it has not seen is never tried."""
+    """The agent is always somewhere: a step foreseen to take it out of its cell and put it
+    nowhere, where a rule would put it into a cell not seen yet, is only as certain as that
+    rule. Otherwise the agent vanishes there, for certain, and the way into what it has not
+    seen is never tried."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""

@@ -215,7 +215,8 @@ class Predictor:
         predict the same."""
         self.positional = any(rule.where is not None for rule, _ in rules)
         self.persistent_code = self_code if agent_persists else None
-        """With ``agent_persists``: the agent's code, which a certain prediction never loses."""
+        """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
+        would have put it into a cell not seen yet, is no more certain than that rule."""
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
@@ -351,7 +352,9 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
     (its score, at most its ``doubt``), or None where it has no say: it has one where its
     group counts toward the certainty, or in an encounter, where the rule fails to match only
-    where ``encounter_code`` (the agent) stands: it would hold but for the agent."""
+    where ``encounter_code`` (the agent) stands: it would hold but for the agent. Third, where
+    ``persistent_code`` (the agent) is at ``q``: the best score of a rule that puts it into
+    another cell and fails only on cells not seen yet (None: no such rule)."""
     best: dict[int, tuple] = {}
     arrival = None  # the best score of a rule that puts the agent into another cell
     arriving = persistent_code if persistent_code is not None and \
