@@ -129,6 +129,7 @@ _OPTIONS: dict[str, object] = {
         "Be curious about the world's changes where the agent stands in their way."),
     "stale_after_gain": "After a gain, explore the nearest cell not seen since, not the stalest.",
     "agent_persists": "A step toward an unseen cell that foresees the agent nowhere is unsure.",
+    "shared_turns": "Weigh a rule's quarter turns with it at every step.",
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),

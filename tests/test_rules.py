@@ -255,9 +255,10 @@ class ScriptedAgent(NaceAgent):
 
 
 def drive(frames: list[str], actions: str, symmetric: bool = True,
-          scores: Optional[list[int]] = None) -> ScriptedAgent:
+          scores: Optional[list[int]] = None,
+          config: AgentConfig = AgentConfig()) -> ScriptedAgent:
     env = ScriptedEnv(frames, symmetric=symmetric, scores=scores)
-    agent = ScriptedAgent(env.spec, AgentConfig(), seed=0)
+    agent = ScriptedAgent(env.spec, config, seed=0)
     agent.forced = deque(actions.split())
     agent.start(env.reset(0))
     for action in actions.split():
@@ -314,13 +315,50 @@ def test_one_step_into_free_space_teaches_moving_in_all_four_directions():
         in notations(learned)
 
 
-def test_moving_on_gives_positive_evidence_to_the_move_rules():
-    agent = drive(CORRIDOR[:4], "right right right")
+@pytest.mark.parametrize("shared", [True, False])
+def test_moving_on_gives_positive_evidence_to_the_move_rules(shared):
+    agent = drive(CORRIDOR[:4], "right right right",
+                  config=AgentConfig(shared_turns=shared))
     learned = agent.knowledge.rules
     assert notations(learned) == MOVE_RULES
     assert learned[STEP_RIGHT].positive == 3 and learned[STEP_RIGHT].negative == 0
     assert learned[LEAVE_RIGHT].positive == 3 and learned[LEAVE_RIGHT].negative == 0
-    assert learned[STEP_RIGHT.rotated()].positive == 1  # variants: no evidence from the parent
+    # the quarter turns are the same claim: with shared turns they are weighed with it
+    for variant in (STEP_RIGHT.rotated(), LEAVE_RIGHT.rotated().rotated()):
+        assert learned[variant].positive == (3 if shared else 1)
+
+
+def test_a_rule_refuted_going_one_way_is_refuted_for_every_way():
+    # leaving a doorway leaves the door: "moving right, the agent's cell becomes a door" and
+    # its quarter turns; walking on over the floor refutes it, and, shared, its turns too
+    frames = ["""
+        oooooooo
+        ox     o
+        oooooooo
+        """, """
+        oooooooo
+        o x    o
+        oooooooo
+        """, """
+        oooooooo
+        o  x   o
+        oooooooo
+        """]
+    door = rule("right", {(0, 0): "x", (1, 0): " "}, "d")
+    for shared in (True, False):
+        agent = drive(frames[:1], "", config=AgentConfig(shared_turns=shared))
+        turns = [door, door.rotated(), door.rotated().rotated(), door.rotated().rotated().rotated()]
+        for variant in turns:
+            agent.knowledge.add(variant, observed=False)
+        env = ScriptedEnv(frames)
+        agent.start(env.reset(0))
+        agent.forced = deque(["right", "right"])
+        for _ in range(2):
+            agent.learn(env.step(agent.decide().action))
+        negatives = [agent.knowledge.rules.get(v, agent.knowledge.forgotten.get(v)).negative
+                     for v in turns]
+        assert negatives[0] == 2
+        assert negatives[1:] == ([2, 2, 2] if shared else [0, 0, 0])
 
 
 def learned_predictor(agent: NaceAgent) -> tuple[Predictor, Prediction]:

@@ -41,6 +41,10 @@ class AgentConfig:
     nowhere, where a rule would put it into a cell not seen yet, is only as certain as that
     rule. Otherwise the agent vanishes there, for certain, and the way into what it has not
     seen is never tried."""
+    shared_turns: bool = True
+    """With ``rotations``: a step weighs a rule's quarter turns with it, since they are the same
+    claim made facing another way. Otherwise each turn waits for steps of its own action, and
+    a rule refuted going one way stays believed going the others."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
@@ -143,6 +147,7 @@ PAPER_SETTINGS = {
     "world_curiosity": True,  # the paper's agent is curious about every change it foresees
     "encounter_curiosity": False,
     "stale_after_gain": False,
+    "shared_turns": False,
     "agent_persists": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,

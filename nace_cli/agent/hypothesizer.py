@@ -250,10 +250,20 @@ class Hypothesizer:
                 wrong = mask
             right = mask & ~wrong & attention
             wrongs, rights = int(wrong.sum()), int(right.sum())
-            for _ in range(wrongs):
-                evidence.add(False, cap)
-            for _ in range(rights):
-                evidence.add(True, cap)
+            family = [evidence]
+            if self.config.shared_turns and self.rotations and rule.where is None and \
+                    direction_word(rule.action) and (wrongs or rights):
+                variant = rule
+                for _ in range(3):
+                    variant = variant.rotated()
+                    other = knowledge.rules.get(variant)
+                    if other is not None:
+                        family.append(other)
+            for member in family:
+                for _ in range(wrongs):
+                    member.add(False, cap)
+                for _ in range(rights):
+                    member.add(True, cap)
             if wrongs:
                 knowledge.last_step.contradicted.add(rule)
             elif rights:
