@@ -256,8 +256,9 @@ def test_rules_dump_prints_the_latest_file_in_the_papers_notation(nace, learned)
         assert match.group(2) == current  # grouped under the header of its action
         f, c, wplus, wminus = (float(match.group(3)), float(match.group(4)),
                                int(match.group(5)), int(match.group(6)))
-        assert c == pytest.approx((wplus + wminus) / (wplus + wminus + 1), abs=0.005)
-        assert f == pytest.approx(wplus / (wplus + wminus), abs=0.005)
+        half = 0.005 + 1e-9  # printed to two decimals: 7/8 shows as 0.88
+        assert c == pytest.approx((wplus + wminus) / (wplus + wminus + 1), abs=half)
+        assert f == pytest.approx(wplus / (wplus + wminus), abs=half)
         expectations.setdefault(current, []).append((f - 0.5) * c + 0.5)
     for values in expectations.values():  # best first
         assert values == sorted(values, reverse=True) or \
