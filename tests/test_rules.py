@@ -345,14 +345,14 @@ def test_a_rule_refuted_going_one_way_is_refuted_for_every_way():
         oooooooo
         """]
     door = rule("right", {(0, 0): "x", (1, 0): " "}, "d")
+    turns = [door, door.rotated(), door.rotated().rotated(), door.rotated().rotated().rotated()]
     for shared in (True, False):
-        agent = drive(frames[:1], "", config=AgentConfig(shared_turns=shared))
-        turns = [door, door.rotated(), door.rotated().rotated(), door.rotated().rotated().rotated()]
+        env = ScriptedEnv(frames)
+        agent = ScriptedAgent(env.spec, AgentConfig(shared_turns=shared), seed=0)
         for variant in turns:
             agent.knowledge.add(variant, observed=False)
-        env = ScriptedEnv(frames)
-        agent.start(env.reset(0))
         agent.forced = deque(["right", "right"])
+        agent.start(env.reset(0))
         for _ in range(2):
             agent.learn(env.step(agent.decide().action))
         negatives = [agent.knowledge.rules.get(v, agent.knowledge.forgotten.get(v)).negative
