@@ -311,11 +311,10 @@ class Predictor:
                 changed.append(cell)
         if not changed and claim is None and certainty >= 1.0:
             return None
-        persistent = self.persistent_code
-        if persistent is not None and arriving is not None and changed and \
+        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
+        if arriving is not None and changed and \
                 all(new[c] != persistent for c in changed) and \
-                all(new[a] != persistent for a in anchors) and \
-                any(cells[a] == persistent for a in anchors):
+                all(new[a] != persistent for a in anchors):
             # the agent is always somewhere: a step that foresees it leaving its cell but
             # arriving nowhere, where a rule would put it into a cell not seen yet, is only
             # as certain as that rule
@@ -357,7 +356,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     another cell and fails only on cells not seen yet (None: no such rule)."""
     best: dict[int, tuple] = {}
     arrival = None  # the best score of a rule that puts the agent into another cell
-    arriving = persistent_code if persistent_code is not None and \
+    agent = persistent_code if persistent_code is not None and \
         cells[q] == persistent_code else None
     for anchor, compiled in group.entries:
         cell = q - anchor
@@ -373,7 +372,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
             else:
                 far += reach
         rank = (matched / compiled.size, compiled.size, far, compiled.expectation, -compiled.order)
-        if arriving is not None and anchor != 0 and compiled.result == arriving and \
+        if agent is not None and anchor != 0 and compiled.result == agent and \
                 (arrival is None or rank[0] > arrival) and all(
                     cells[cell + delta] in (code, UNKNOWN) for delta, code in compiled.conditions):
             arrival = rank[0]  # it fails only where the agent has not seen
