@@ -44,7 +44,10 @@ class AgentConfig:
     shared_turns: bool = True
     """With ``rotations``: a step weighs a rule's quarter turns with it, since they are the same
     claim made facing another way. Otherwise each turn waits for steps of its own action, and
-    a rule refuted going one way stays believed going the others."""
+    a rule refuted going one way stays believed going the others. Any rule of a directed
+    action has its turns weighed where they are held, a rule about the world too: its turn
+    is often its own copy for another action (action independence) when what it reads looks
+    the same turned."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
