@@ -97,6 +97,9 @@ class NaceAgent:
         self._met: set[int] = set()
         """Values the agent has walked into, or seen change whatever changed them (a ball it
         pushed, a cat): a first contact with them is news no more (``wary_experiments``)."""
+        self._verdicts: Optional[tuple[Predictor, tuple, dict]] = None
+        """The predictor and basis of the last caution, with its verdicts, to share with the
+        next caution of the same (:meth:`caution`)."""
         self._left_behind: Counter = Counter()
         """Values the agent has left behind where it stood: the most common is the floor."""
         self._overdue: Optional[int] = None
@@ -406,14 +409,17 @@ class NaceAgent:
         agent_code = self.codebook.codes.get(self.focus.value or "", -1)
         last_seen = np.full(self.belief.grid.shape, -1, dtype=np.int64)
         last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
-        seen_flat = last_seen.ravel().tolist()
         now = self.belief.time
         stale_before = self._last_gain if self.config.stale_after_gain else -1
+        ages = np.where(last_seen < stale_before, now, now - last_seen).ravel().tolist()
 
         def age(state: Prediction) -> int:
             cells = state.cells
-            return max((now if seen_flat[a] < stale_before else now - seen_flat[a]
-                        for a in state.anchors if cells[a] == agent_code), default=0)
+            oldest = 0
+            for a in state.anchors:
+                if cells[a] == agent_code and ages[a] > oldest:
+                    oldest = ages[a]
+            return oldest
         return age
 
     def _unchanged_plan(self, predictor: Predictor,
@@ -513,7 +519,12 @@ class NaceAgent:
         if not self.config.cautious_experiments or floor is None:
             return None
         moves = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
-        return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside)
+        basis = Caution.verdict_basis(moves, self._stand_on, floor)
+        kept = self._verdicts
+        if kept is None or kept[0] is not predictor or kept[1] != basis:
+            kept = self._verdicts = (predictor, basis, {})
+        return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside,
+                       kept[2])
 
     def _floor(self) -> Optional[int]:
         """The code of what the agent most often leaves behind where it stood; None before

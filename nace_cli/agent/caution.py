@@ -36,6 +36,8 @@ from nace_cli.agent.state import UNKNOWN
 
 UNDO_POSITIONS = 24
 """Most cells of the object's way back one check looks at."""
+VERDICT_LIMIT = 200_000
+"""Most verdicts kept to look up; past it, they start over."""
 
 
 class Caution:
@@ -44,7 +46,11 @@ class Caution:
 
     def __init__(self, predictor: Predictor, moves: dict[str, tuple[int, int]],
                  stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
-                 inside: Optional[bytes] = None) -> None:
+                 inside: Optional[bytes] = None,
+                 verdicts: Optional[dict[tuple, bool]] = None) -> None:
+        """``verdicts``, where given, are those of an earlier caution with the same predictor,
+        moves, cells to stand on and floor (:meth:`verdict_basis`): kept, they spare it
+        the checks the searches of earlier steps made."""
         self.predictor = predictor
         width = predictor.width
         self.moves = tuple((action, dr * width + dc) for action, (dr, dc) in moves.items())
@@ -64,9 +70,16 @@ class Caution:
         self.inside = inside
         """Which flat cells lie inside the map (1) rather than in its padding (0); none
         given: all of them."""
-        self.verdicts: dict[tuple, bool] = {}
+        self.verdicts: dict[tuple, bool] = {} if verdicts is None else verdicts
         self.refused = 0
         """Steps refused so far: whether a search without caution could find more."""
+
+    @staticmethod
+    def verdict_basis(moves: dict[str, tuple[int, int]], stand_on: Iterable[int],
+                      floor: int) -> tuple:
+        """All a verdict of :meth:`_undoable` rests on beside the predictor and the state:
+        cautions of one predictor and one basis can share their verdicts."""
+        return tuple(moves.items()), frozenset(stand_on), floor
 
     def allows(self, before: Prediction, after: Prediction, action: str) -> bool:
         """False when the step from ``before`` to ``after`` moves an object one cell, by a
@@ -85,11 +98,10 @@ class Caution:
                         break
         if not candidates:
             return True
-        me = self.predictor.self_code
         chosen = after.best or {}  # which rule moved each cell
         for origin, target in candidates:
             compiled = chosen.get(target)
-            if compiled is None or not any(v == me for _, v in compiled[1].conditions):
+            if compiled is None or not compiled[1].about_self:
                 continue  # the world's own doing (a cat walking), not the agent's
             if not self._undoable(after, origin, target):
                 self.refused += 1
@@ -173,5 +185,7 @@ class Caution:
                 if to not in reached:
                     reached.add(to)
                     queue.append(to)
+        if len(self.verdicts) >= VERDICT_LIMIT:
+            self.verdicts.clear()
         self.verdicts[key] = verdict
         return verdict

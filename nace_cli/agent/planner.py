@@ -18,7 +18,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-from nace_cli.agent.predictor import Prediction, Predictor
+from nace_cli.agent.predictor import MISSING, Prediction, Predictor
 
 
 @dataclass
@@ -74,27 +74,35 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     into, risky_into = None, False  # the cell the curious plan walks into, and whether risky
     seen = {(start.cells, start.inventory)}
     queue = deque([(start, ())])
+    popleft, push = queue.popleft, queue.append
+    predict = predictor.predict
+    memo = predictor.memo if predictor.remember else None  # looked up here: the most asked
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
+    explore_score = None
     while queue and len(seen) < max_states:
-        state, path = queue.popleft()
+        state, path = popleft()
         if len(path) >= horizon:
             continue
+        cells, anchors, inventory = state.cells, state.anchors, state.inventory
         for action in actions if orders is None else orders[path[-1] if path else first]:
-            predicted = predictor.predict(state.cells, state.anchors, state.inventory, action)
+            predicted = MISSING if memo is None else \
+                memo.get((cells, anchors, inventory, action), MISSING)
+            if predicted is MISSING:
+                predicted = predict(cells, anchors, inventory, action)
             if predicted is None:
                 continue
             if predicted.avoided:
                 met_loss = met_loss or predicted.certainty >= 1.0
                 continue
-            plan_actions = path + (action,)
             if predicted.desired:
-                result.achieve = Plan(plan_actions, predicted, predicted.reward)
+                result.achieve = Plan(path + (action,), predicted, predicted.reward)
                 if met_loss and loss_steps > 0.0:
                     result.achieve = shortcut(predictor, start, actions, result.achieve,
                                               loss_steps, queue_bound, max_states)
                 result.states = len(seen)
                 return result
             if predicted.certainty < 1.0:
+                plan_actions = path + (action,)
                 if contact is not None:
                     cell, risky = contact(state, action)
                     if not risky and cell not in safe:
@@ -110,11 +118,13 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             seen.add(key)
             if allows is not None and not allows(state, predicted, action):
                 continue
+            plan_actions = path + (action,)
             gained = age(predicted)
-            if result.explore is None or gained > result.explore.score:
+            if explore_score is None or gained > explore_score:
                 result.explore = Plan(plan_actions, predicted, gained)
+                explore_score = gained
             if len(queue) < queue_bound:
-                queue.append((predicted, plan_actions))
+                push((predicted, plan_actions))
     if risky_into and into in safe:
         result.curious = safe[into]  # the same experiment, made where it loses nothing
     result.states = len(seen)

@@ -27,7 +27,8 @@ from nace_cli.agent.state import UNKNOWN
 CACHE_LIMIT = 200_000
 MEMO_LIMIT = 60_000
 """Most predictions a predictor keeps to look up; past it, it starts over."""
-_MISSING = object()
+MISSING = object()
+"""What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,8 @@ class CompiledRule:
     """The rule foresees only that a cell other than the agent's stays as it is (a wall the
     agent walks away from): it can keep a guess off its own cell, but it says nothing about
     the rest of the step."""
+    about_self: bool = True
+    """Whether a precondition is on the agent: the agent's doing, not the world's."""
 
     size: int = field(init=False)
     """How many preconditions the rule has (kept, not counted: ranking reads it constantly)."""
@@ -122,7 +125,7 @@ class Prediction:
     """A predicted state, as the planner carries it."""
 
     __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best",
-                 "changed")
+                 "changed", "desired", "avoided")
 
     def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None,
                  changed=()):
@@ -137,6 +140,11 @@ class Prediction:
         certainty it gives the prediction (None: none, see :func:`_score_around`)."""
         self.changed: list[int] = changed
         """The cells whose value the prediction changes."""
+        self.desired: bool = certainty >= 1.0 and (reward > 0 or bool(objective))
+        """A certain gain, or the level's objective reached for certain."""
+        self.avoided: bool = reward < 0
+        """A loss is foreseen: not planned through, nor tried out of curiosity, even when the
+        rule that foresees it matches only in part."""
 
     @property
     def applied(self) -> Optional[dict[int, tuple[CompiledRule, float]]]:
@@ -145,16 +153,6 @@ class Prediction:
         if self.best is None:
             return None
         return {cell: (compiled, rank[0]) for cell, (rank, compiled, _) in self.best.items()}
-
-    @property
-    def desired(self) -> bool:
-        return self.certainty >= 1.0 and (self.reward > 0 or self.objective)
-
-    @property
-    def avoided(self) -> bool:
-        """A loss is foreseen: not planned through, nor tried out of curiosity, even when the
-        rule that foresees it matches only in part."""
-        return self.reward < 0
 
 
 class Predictor:
@@ -191,7 +189,7 @@ class Predictor:
             about_self = any(code == self_code for _, code in compiled.conditions)
             if not about_self:
                 compiled = replace(
-                    compiled,
+                    compiled, about_self=False,
                     own=next((code for delta, code in compiled.conditions if delta == 0), None),
                     sources=tuple((delta, code) for delta, code in compiled.conditions
                                   if delta != 0 and code == compiled.result
@@ -253,8 +251,8 @@ class Predictor:
         if not self.remember:
             return self._predict(cells, anchors, inventory, action)
         memo_key = (cells, anchors, inventory, action)
-        known = self.memo.get(memo_key, _MISSING)
-        if known is not _MISSING:
+        known = self.memo.get(memo_key, MISSING)
+        if known is not MISSING:
             return known
         memo = self.memo
         if len(memo) >= MEMO_LIMIT:
@@ -291,11 +289,15 @@ class Predictor:
             entries, anchor_claim, arrival = found
             if arrival is not None and (arriving is None or arrival > arriving):
                 arriving = arrival
-            for relative, chosen in entries:
-                cell = q + relative
-                held = best.get(cell)
-                if held is None or chosen[0] > held[0]:
-                    best[cell] = chosen
+            if best:
+                for relative, chosen in entries:
+                    cell = q + relative
+                    held = best.get(cell)
+                    if held is None or chosen[0] > held[0]:
+                        best[cell] = chosen
+            else:  # the first anchor with rules: nothing to compare with yet
+                for relative, chosen in entries:
+                    best[q + relative] = chosen
             if anchor_claim is not None and (claim is None or anchor_claim[0] > claim[0]):
                 claim = anchor_claim
         if not best:
@@ -303,31 +305,35 @@ class Predictor:
         new = bytearray(cells)
         changed = []
         certainty = 1.0
-        for cell, (rank, compiled, say) in best.items():
+        for cell, chosen in best.items():
+            say = chosen[2]
             if say is not None and say < certainty:
                 certainty = say
-            if new[cell] != compiled.result:
-                new[cell] = compiled.result
+            result = chosen[1].result
+            if new[cell] != result:
+                new[cell] = result
                 changed.append(cell)
         if not changed and claim is None and certainty >= 1.0:
             return None
-        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
-        if arriving is not None and changed and \
-                all(new[c] != persistent for c in changed) and \
-                all(new[a] != persistent for a in anchors):
-            # the agent is always somewhere: a step that foresees it leaving its cell but
-            # arriving nowhere, where a rule would put it into a cell not seen yet, is only
-            # as certain as that rule
-            certainty = min(certainty, arriving)
-        # what happens to the values is a matter of the whole step, not of one cell: a rule
-        # that foresees a reward counts even where another rule wins its cell
-        reward, inventory_after = (0, inventory) if claim is None else \
-            (claim[1].reward, claim[1].inventory_after)
         focus = self.focus_codes
         moved = [a for a in anchors if new[a] in focus]
         if changed:
             moved.extend([c for c in changed if new[c] in focus and c not in anchors])
-        objective = bool(changed) and self._objective_met(new, changed)
+        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
+        if arriving is not None and changed and arriving < certainty and \
+                all(new[m] != persistent for m in (moved if persistent in focus
+                                                   else (*changed, *anchors))):
+            # the agent is always somewhere: a step that foresees it leaving its cell but
+            # arriving nowhere, where a rule would put it into a cell not seen yet, is only
+            # as certain as that rule (where the agent is a focus value, ``moved`` holds
+            # every cell it could be in)
+            certainty = arriving
+        # what happens to the values is a matter of the whole step, not of one cell: a rule
+        # that foresees a reward counts even where another rule wins its cell
+        reward, inventory_after = (0, inventory) if claim is None else \
+            (claim[1].reward, claim[1].inventory_after)
+        objective = bool(changed) and self.objective is not None and \
+            self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
 
