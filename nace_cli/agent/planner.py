@@ -72,11 +72,11 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     result = SearchResult()
     safe: dict[int, Plan] = {}  # the first curious plan into each cell that is not risky
     into, risky_into = None, False  # the cell the curious plan walks into, and whether risky
-    seen = {(start.cells, start.inventory)}
+    seen = {start.key}
     queue = deque([(start, ())])
     popleft, push = queue.popleft, queue.append
     predict = predictor.predict
-    memo = predictor.memo if predictor.remember else None  # looked up here: the most asked
+    remember = predictor.remember  # then each state's predictions are looked up at once
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
     explore_score = None
     while queue and len(seen) < max_states:
@@ -84,24 +84,25 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
         if len(path) >= horizon:
             continue
         cells, anchors, inventory = state.cells, state.anchors, state.inventory
+        known = predictor.row(cells, anchors, inventory) if remember else {}
         for action in actions if orders is None else orders[path[-1] if path else first]:
-            predicted = MISSING if memo is None else \
-                memo.get((cells, anchors, inventory, action), MISSING)
+            predicted = known.get(action, MISSING)
             if predicted is MISSING:
                 predicted = predict(cells, anchors, inventory, action)
             if predicted is None:
                 continue
-            if predicted.avoided:
-                met_loss = met_loss or predicted.certainty >= 1.0
-                continue
-            if predicted.desired:
-                result.achieve = Plan(path + (action,), predicted, predicted.reward)
-                if met_loss and loss_steps > 0.0:
-                    result.achieve = shortcut(predictor, start, actions, result.achieve,
-                                              loss_steps, queue_bound, max_states)
-                result.states = len(seen)
-                return result
-            if predicted.certainty < 1.0:
+            if not predicted.plain:
+                if predicted.avoided:
+                    met_loss = met_loss or predicted.certainty >= 1.0
+                    continue
+                if predicted.desired:
+                    result.achieve = Plan(path + (action,), predicted, predicted.reward)
+                    if met_loss and loss_steps > 0.0:
+                        result.achieve = shortcut(predictor, start, actions, result.achieve,
+                                                  loss_steps, queue_bound, max_states)
+                    result.states = len(seen)
+                    return result
+                # unsure: a curious plan, whose uncertainty sits at its last step
                 plan_actions = path + (action,)
                 if contact is not None:
                     cell, risky = contact(state, action)
@@ -112,7 +113,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     if contact is not None:
                         into, risky_into = cell, risky
                 continue
-            key = (predicted.cells, predicted.inventory)
+            key = predicted.key
             if key in seen:
                 continue
             seen.add(key)

@@ -25,8 +25,8 @@ from nace_cli.agent.rules import Rule
 from nace_cli.agent.state import UNKNOWN
 
 CACHE_LIMIT = 200_000
-MEMO_LIMIT = 60_000
-"""Most predictions a predictor keeps to look up; past it, it starts over."""
+MEMO_LIMIT = 20_000
+"""Most states whose predictions a predictor keeps to look up; past it, it starts over."""
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 
@@ -125,7 +125,7 @@ class Prediction:
     """A predicted state, as the planner carries it."""
 
     __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best",
-                 "changed", "desired", "avoided")
+                 "changed", "desired", "avoided", "plain", "key")
 
     def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None,
                  changed=()):
@@ -145,6 +145,10 @@ class Prediction:
         self.avoided: bool = reward < 0
         """A loss is foreseen: not planned through, nor tried out of curiosity, even when the
         rule that foresees it matches only in part."""
+        self.plain: bool = certainty >= 1.0 and not self.desired and not self.avoided
+        """Certain, and neither a gain nor a loss: a state to plan on from."""
+        self.key: tuple = (cells, inventory)
+        """What tells states apart in a search: the map and the inventory."""
 
     @property
     def applied(self) -> Optional[dict[int, tuple[CompiledRule, float]]]:
@@ -219,7 +223,7 @@ class Predictor:
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
         self.cache: dict = {}
-        self.memo: dict = {}
+        self.memo: dict[tuple, dict[str, Optional[Prediction]]] = {}
         self.remember = False
         """Whether to keep predictions to look up; worth it only for a predictor used again."""
 
@@ -250,15 +254,24 @@ class Predictor:
         step after step under the same rules ask for many of the same."""
         if not self.remember:
             return self._predict(cells, anchors, inventory, action)
-        memo_key = (cells, anchors, inventory, action)
-        known = self.memo.get(memo_key, MISSING)
-        if known is not MISSING:
-            return known
+        row = self.row(cells, anchors, inventory)
+        known = row.get(action, MISSING)
+        if known is MISSING:
+            known = row[action] = self._predict(cells, anchors, inventory, action)
+        return known
+
+    def row(self, cells: bytes, anchors: tuple[int, ...],
+            inventory: tuple[int, ...]) -> dict[str, Optional[Prediction]]:
+        """The predictions remembered from one state, by action (``remember`` on): the
+        search looks them up here, one state at a time."""
         memo = self.memo
-        if len(memo) >= MEMO_LIMIT:
-            memo.clear()
-        predicted = memo[memo_key] = self._predict(cells, anchors, inventory, action)
-        return predicted
+        key = (cells, anchors, inventory)
+        found = memo.get(key)
+        if found is None:
+            if len(memo) >= MEMO_LIMIT:
+                memo.clear()
+            found = memo[key] = {}
+        return found
 
     def _predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
                  action: str) -> Optional[Prediction]:
