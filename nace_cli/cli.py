@@ -161,6 +161,9 @@ _OPTIONS: dict[str, object] = {
     "slips_as_done": (
         "With --explain-slips: learn from a slip that gained or lost as a step of the action "
         "it went as."),
+    "still_slips": (
+        "With --explain-slips, once a slip is seen: a step where nothing changed is a slip too "
+        "if another action foresees no change for certain."),
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),

@@ -167,6 +167,19 @@ def test_empty_16x16_is_solved_with_one_action_in_five_replaced():
     assert min(summary.per_run) >= 0.9
 
 
+def test_a_slip_in_front_of_the_goal_does_not_teach_that_the_goal_goes_nowhere():
+    """Seed 1 at 0.1: a step down onto the goal slipped into the wall and left the agent where
+    it was. Learned from, it made 'down onto the goal keeps the agent' (with a wall behind
+    the goal), which beat the rules that the goal pays: the run scored 0. Taken for a slip
+    (``still_slips``), it does not."""
+    pytest.importorskip("minigrid")
+    from nace_cli.study.evaluation import EvalSettings, evaluate, summarise
+    settings = EvalSettings("minigrid:MiniGrid-Empty-16x16-v0", timesteps=1000, runs=1, seed=1,
+                            slippery=0.1)
+    summary = summarise(settings, evaluate(settings, jobs=1), 0.0)
+    assert summary.per_run[0] >= 0.9
+
+
 def test_run_counts_the_slips_it_took_and_a_world_without_noise_has_none(nace):
     import json
     figures = {}
@@ -222,3 +235,28 @@ def test_a_slip_is_learned_from_as_the_action_it_went_as(as_done):
     rules = agent.knowledge.rules
     assert any(food_on_the_left_pays(rule, "left") for rule in rules) is as_done
     assert not any(food_on_the_left_pays(rule, "right") for rule in rules)
+
+
+def moves_down(rule: Rule) -> bool:
+    """Whether the rule says that moving down brings the agent into the floor below it."""
+    return rule.action == "down" and rule.result == "x" and \
+        set(rule.conditions) == {(-1, 0, "x"), (0, 0, " ")}
+
+
+@pytest.mark.parametrize("still", [True, False])
+def test_a_step_into_the_wall_instead_of_a_certain_move_is_a_slip(still):
+    """Once a slip has been seen (step 9), the agent at the top wall asks to go down, a move
+    it is sure of, and the world goes up into the wall: nothing changes, as the rules for up
+    foresee for certain there. That is a slip, and it counts nothing against moving down."""
+    env = Slipping(Slipping(field(), "right", "left", {9}), "down", "up", {19})
+    env.spec = field().spec
+    agent = NaceAgent(env.spec, AgentConfig(still_slips=still), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    slipped = []
+    for action in ["right", "left", "up", "down"] * 3 + ["up"] * 6 + ["down"]:
+        stepper.step(action)
+        slipped.append(agent.slipped)
+    assert slipped[8] == "left"
+    assert slipped[18] == ("up" if still else None)
+    [move] = [rule for rule in agent.knowledge.rules if moves_down(rule)]
+    assert agent.knowledge.rules[move].negative == (0 if still else 1)

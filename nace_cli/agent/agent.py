@@ -196,8 +196,9 @@ class NaceAgent:
         """The action the step went as, where the chosen action's prediction (``expected``,
         from ``start``) failed about the agent itself and another action's prediction from
         the same state came true on every cell seen, changing one of the cells that failed (or,
-        with ``slips_by_moves``, that moved the agent by ``shift`` as that action usually
-        does); None where there is none."""
+        with ``still_slips``, leaving the agent where it was for certain; or, with
+        ``slips_by_moves``, that moved the agent by ``shift`` as that action usually does);
+        None where there is none."""
         attended = step.attended
         height, width = attended.shape
         inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))
@@ -211,18 +212,29 @@ class NaceAgent:
         if not about_me.any() and expected.reward == step.reward and \
                 expected.inventory == step.inventory_after:
             return None  # what the agent did went as foreseen (a cat may not have)
+        # with ``still_slips``: a certain move that left the agent where it was went as an
+        # action certainly foreseen to leave it there (a step into the wall, or staying put
+        # while the ball rolls on), though that action changes none of the cells that failed
+        still = self.config.still_slips and self._slips > 0 and shift == (0, 0) and \
+            about_me.any() and expected.certainty >= 1.0
         for other in self.spec.actions:
             if other == step.action:
                 continue
             predicted = predictor.predict(start.cells, start.anchors, start.inventory, other)
-            if predicted is None or predicted.reward != step.reward or \
-                    predicted.inventory != step.inventory_after:
+            if predicted is None:
+                if still and step.values_after == step.values_before and \
+                        not step.changed.any() and predictor.foresees_nothing(
+                            start.cells, start.anchors, start.inventory, other):
+                    return other  # nothing changed, as this action certainly foresees
+                continue
+            if predicted.reward != step.reward or predicted.inventory != step.inventory_after:
                 continue
             grid = np.frombuffer(predicted.cells, dtype=np.uint8).reshape(shape)[inner]
             known = attended & (grid != UNKNOWN)
-            if np.array_equal(grid[known], seen[known]) and any(
-                    failed[at] for at in map(unflat, predicted.changed)
-                    if 0 <= at[0] < height and 0 <= at[1] < width):
+            if np.array_equal(grid[known], seen[known]) and (
+                    (still and predicted.certainty >= 1.0) or any(
+                        failed[at] for at in map(unflat, predicted.changed)
+                        if 0 <= at[0] < height and 0 <= at[1] < width)):
                 return other
         return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
             else None

@@ -112,6 +112,12 @@ class AgentConfig:
     """With ``explain_slips``: a slip that changed the values (a gain, a loss, something
     picked up) is learned from as a step of the action it went as (the world did that
     action), not thrown away, so that a catch a slip made still teaches that catching pays."""
+    still_slips: bool = True
+    """With ``explain_slips``, once a slip has been seen: a step that left the agent where it
+    was, where the chosen action certainly foresaw it move, is a slip too if another action
+    certainly foresees it staying and everything seen as it came (a step into the wall, or
+    staying put while the ball rolls on). Otherwise a slip in front of the goal teaches that
+    stepping onto the goal goes nowhere."""
     own_line_only: bool = True
     """Where a change behind the agent takes the agent's cell in as a precondition, no rule
     for the agent's cell is made from that step (from that cluster, nor from the agent's own
@@ -165,6 +171,7 @@ PAPER_SETTINGS = {
     "explain_slips": False,
     "slips_by_moves": False,
     "slips_as_done": False,
+    "still_slips": False,
     "rival_evidence": False,
     "doubt_under_noise": False,
     "own_line_only": False,

@@ -29,6 +29,9 @@ MEMO_LIMIT = 20_000
 """Most states whose predictions a predictor keeps to look up; past it, it starts over."""
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
+STILL = object()
+"""What ``_predict`` gives, when asked, where the rules foresee for certain that nothing
+changes (:meth:`Predictor.foresees_nothing`)."""
 
 
 @dataclass(frozen=True)
@@ -273,8 +276,15 @@ class Predictor:
             found = memo[key] = {}
         return found
 
+    def foresees_nothing(self, cells: bytes, anchors: tuple[int, ...],
+                         inventory: tuple[int, ...], action: str) -> bool:
+        """Whether the rules foresee for certain that ``action`` changes nothing: some rule
+        applies, every one in full, and none changes a cell or the values. (``predict`` gives
+        None for this and for no rule applying at all.)"""
+        return self._predict(cells, anchors, inventory, action, still=True) is STILL
+
     def _predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
-                 action: str) -> Optional[Prediction]:
+                 action: str, still: bool = False) -> Optional[Prediction]:
         by_code = self.groups.get((action, inventory))
         if not by_code:
             return None
@@ -327,7 +337,7 @@ class Predictor:
                 new[cell] = result
                 changed.append(cell)
         if not changed and claim is None and certainty >= 1.0:
-            return None
+            return STILL if still else None
         focus = self.focus_codes
         moved = [a for a in anchors if new[a] in focus]
         if changed:
