@@ -83,7 +83,21 @@ class Caution:
 
     def allows(self, before: Prediction, after: Prediction, action: str) -> bool:
         """False when the step from ``before`` to ``after`` moves an object one cell, by a
-        rule about the agent, to where the agent's rules cannot bring it back."""
+        rule about the agent, to where the agent's rules cannot bring it back.
+
+        A prediction is made from one state (the predictor remembers it by that state), so
+        the verdict is kept on it, beside the verdicts of :meth:`_undoable`, which hold
+        exactly while the predictor and the basis do."""
+        kept = after.allowed
+        if kept is not None and kept[0] is self.verdicts:
+            if not kept[1]:
+                self.refused += 1
+            return kept[1]
+        verdict = self._allows(before, after)
+        after.allowed = (self.verdicts, verdict)
+        return verdict
+
+    def _allows(self, before: Prediction, after: Prediction) -> bool:
         old, new = before.cells, after.cells
         not_objects = self.not_objects
         width = self.predictor.width

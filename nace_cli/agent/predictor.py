@@ -128,7 +128,7 @@ class Prediction:
     """A predicted state, as the planner carries it."""
 
     __slots__ = ("cells", "anchors", "inventory", "certainty", "reward", "objective", "best",
-                 "changed", "desired", "avoided", "plain", "key")
+                 "changed", "desired", "avoided", "plain", "key", "allowed")
 
     def __init__(self, cells, anchors, inventory, certainty, reward, objective, best=None,
                  changed=()):
@@ -152,6 +152,9 @@ class Prediction:
         """Certain, and neither a gain nor a loss: a state to plan on from."""
         self.key: tuple = (cells, inventory)
         """What tells states apart in a search: the map and the inventory."""
+        self.allowed: Optional[tuple] = None
+        """Caution's verdict on the step to this state, kept by caution with what it rests
+        on (``Caution.allows``)."""
 
     @property
     def applied(self) -> Optional[dict[int, tuple[CompiledRule, float]]]:
