@@ -342,9 +342,15 @@ class Predictor:
         if not changed and claim is None and certainty >= 1.0:
             return STILL if still else None
         focus = self.focus_codes
-        moved = [a for a in anchors if new[a] in focus]
-        if changed:
-            moved.extend([c for c in changed if new[c] in focus and c not in anchors])
+        # the focus cells after the step, in the order of those before it and then of the
+        # changes: only a changed cell can come to hold a focus value or stop holding one
+        moved = list(anchors)
+        for c in changed:
+            if c in anchors:
+                if new[c] not in focus:
+                    moved.remove(c)
+            elif new[c] in focus:
+                moved.append(c)
         persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
         if arriving is not None and changed and arriving < certainty and \
                 all(new[m] != persistent for m in (moved if persistent in focus
