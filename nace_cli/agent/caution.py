@@ -185,7 +185,8 @@ class Caution:
                 there = bytearray(floor_map)
                 there[at], there[stand] = code, me
                 placed = tuple(a for a in others if a != stand) + (at, stand)
-                back = predictor.predict(bytes(there), placed, state.inventory, action)
+                back = predictor.predict(bytes(there), placed, state.inventory, action,
+                                         keep=False)  # a made-up state: not worth keeping
                 if back is None or back.certainty < 1.0 or back.cells[at] == code:
                     continue
                 # pushed on, or swapped back to where the agent stood (a cup)

@@ -251,14 +251,15 @@ class Predictor:
         return self.self_code in self.groups.get((action, inventory), {})
 
     def predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
-                action: str, explain: bool = False) -> Optional[Prediction]:
+                action: str, explain: bool = False, keep: bool = True) -> Optional[Prediction]:
         """The state after ``action``; None when the rules foresee no change at all.
 
         Every prediction says which rule it used at each cell (``applied``); ``explain`` is
         kept for callers that ask for it by name. Once the predictor serves a second step
         (``remember``), each prediction is made once and then looked up: the searches of
-        step after step under the same rules ask for many of the same."""
-        if not self.remember:
+        step after step under the same rules ask for many of the same. ``keep=False``: not
+        looked up nor remembered (a made-up state that no search will reach)."""
+        if not self.remember or not keep:
             return self._predict(cells, anchors, inventory, action)
         row = self.row(cells, anchors, inventory)
         known = row.get(action, MISSING)
