@@ -162,8 +162,8 @@ _OPTIONS: dict[str, object] = {
         "With --explain-slips: learn from a slip that gained or lost as a step of the action "
         "it went as."),
     "still_slips": (
-        "With --explain-slips, once a slip is seen: a step where nothing changed is a slip too "
-        "if another action foresees no change for certain."),
+        "With --explain-slips, once a slip is seen: a certain move that left the agent where "
+        "it was is a slip too if another action certainly foresees it staying."),
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),

@@ -217,14 +217,14 @@ class NaceAgent:
         # while the ball rolls on), though that action changes none of the cells that failed
         still = self.config.still_slips and self._slips > 0 and shift == (0, 0) and \
             about_me.any() and expected.certainty >= 1.0
+        stood_still = still and step.nothing_happened
         for other in self.spec.actions:
             if other == step.action:
                 continue
             predicted = predictor.predict(start.cells, start.anchors, start.inventory, other)
             if predicted is None:
-                if still and step.values_after == step.values_before and \
-                        not step.changed.any() and predictor.foresees_nothing(
-                            start.cells, start.anchors, start.inventory, other):
+                if stood_still and predictor.foresees_nothing(
+                        start.cells, start.anchors, start.inventory, other):
                     return other  # nothing changed, as this action certainly foresees
                 continue
             if predicted.reward != step.reward or predicted.inventory != step.inventory_after:

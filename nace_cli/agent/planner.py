@@ -77,6 +77,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     popleft, push = queue.popleft, queue.append
     predict = predictor.predict
     remember = predictor.remember  # then each state's predictions are looked up at once
+    unknown: dict = {}  # what is looked up where nothing is remembered (never written to)
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
     explore_score = None
     while queue and len(seen) < max_states:
@@ -84,7 +85,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
         if len(path) >= horizon:
             continue
         cells, anchors, inventory = state.cells, state.anchors, state.inventory
-        known = predictor.row(cells, anchors, inventory) if remember else {}
+        known = predictor.row(cells, anchors, inventory) if remember else unknown
         for action in actions if orders is None else orders[path[-1] if path else first]:
             predicted = known.get(action, MISSING)
             if predicted is MISSING:

@@ -365,8 +365,7 @@ class Predictor:
         # that foresees a reward counts even where another rule wins its cell
         reward, inventory_after = (0, inventory) if claim is None else \
             (claim[1].reward, claim[1].inventory_after)
-        objective = bool(changed) and self.objective is not None and \
-            self._objective_met(new, changed)
+        objective = bool(changed) and self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
 
