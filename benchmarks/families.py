@@ -4,6 +4,7 @@ and seeds: how much of what can be had it gets, on maps nobody tuned it on.
     python benchmarks/families.py                        # every kind, both sizes, maps 1-10
     python benchmarks/families.py --kinds soccer food --maps 3 --steps 300 --jobs 2
     python benchmarks/families.py --set paid_shortcuts=false
+    python benchmarks/families.py --full-view            # the agent sees the whole map
 
 For every kind, maps generated with map seeds 1 to ``--maps`` at each size (the shipped
 12 x 7 and 24 x 12), each run with agent seeds ``--seeds``; the reference runs the same map
@@ -13,11 +14,15 @@ the agent's mean score and the reference's; the ratio (the mean over runs of age
 reference, runs where the reference scores 0 left out) and the worst run's; the share of runs
 under 20% of the reference's score, counting only runs where the reference scores 3 or more;
 and the agent's median steps per second.
+
+``--full-view`` gives the agent the reference's view of the whole map, so that how much of a
+gap is the agent's partial view, and how much its learning, can be read off.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import statistics
@@ -50,9 +55,12 @@ LOW_COUNTS_FROM = 3
 
 
 def one_run(job: tuple) -> dict:
-    who, kind, size, map_seed, seed, steps, settings = job
+    who, kind, size, map_seed, seed, steps, settings, full_view = job
     text = generate(kind, size[0], size[1], map_seed)
-    world = GridWorld(parse_level(text, source=f"{kind}-{size[0]}x{size[1]}-{map_seed}"))
+    level = parse_level(text, source=f"{kind}-{size[0]}x{size[1]}-{map_seed}")
+    if full_view and who == "nace":
+        level = dataclasses.replace(level, view=(level.width, level.height))
+    world = GridWorld(level)
     if who == "reference":
         result = run_reference(world, steps, seed)
     else:
@@ -95,6 +103,8 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--full-view", action="store_true",
+                        help="the agent sees the whole map, as the reference does")
     parser.add_argument("--verbose", action="store_true", help="one line per map as well")
     parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
                         help="agent settings other than the defaults")
@@ -108,7 +118,7 @@ def main(argv: list[str]) -> None:
     cells = [(kind, size, map_seed, seed) for kind in args.kinds for size in sizes
              for map_seed in range(1, args.maps + 1) for seed in args.seeds]
     kept = _kept_reference(args.reference, args.steps)
-    jobs = [(who, kind, size, map_seed, seed, args.steps, settings)
+    jobs = [(who, kind, size, map_seed, seed, args.steps, settings, args.full_view)
             for kind, size, map_seed, seed in cells for who in ("nace", "reference")
             if who == "nace" or _cell_key(kind, size, map_seed, seed) not in kept]
     started = time.perf_counter()
@@ -130,7 +140,8 @@ def main(argv: list[str]) -> None:
             for r in results if r["who"] == "nace"}
     runs.update({("reference", *cell): kept[_cell_key(*cell)] for cell in cells})
     print(f"{args.steps} steps, maps 1-{args.maps}, agent seeds "
-          f"{' '.join(map(str, args.seeds))}" + (f", {' '.join(args.set)}" if args.set else ""))
+          f"{' '.join(map(str, args.seeds))}" + (f", {' '.join(args.set)}" if args.set else "")
+          + (", the agent with a full view" if args.full_view else ""))
     print(f"{'kind':16} {'size':>6} {'nace':>7} {'ref':>7} {'ratio':>6} {'worst':>6} "
           f"{'<20%':>6} {'steps/s':>8} {'max step s':>10}")
     for kind in args.kinds:
