@@ -97,6 +97,9 @@ class NaceAgent:
         self._met: set[int] = set()
         """Values the agent has walked into, or seen change whatever changed them (a ball it
         pushed, a cat): a first contact with them is news no more (``wary_experiments``)."""
+        self._compiled: tuple[tuple, dict] = ((), {})
+        """What the predictors worked out for each rule, and the agent's code and the map's
+        width it holds for (``Predictor.compiled_parts``)."""
         self._verdicts: Optional[tuple[Predictor, tuple, dict]] = None
         """The predictor and basis of the last caution, with its verdicts, to share with the
         next caution of the same (:meth:`caution`)."""
@@ -311,12 +314,16 @@ class NaceAgent:
         if self._predictor is not None and self._predictor.signature == made_of:
             self._predictor.remember = True  # the rules hold still: its searches repeat
             return self._predictor  # it predicts what a new one would, and remembers more
+        holds_for = (self_code, self.belief.padded_width)
+        if self._compiled[0] != holds_for:
+            self._compiled = (holds_for, {})
         self._predictor = Predictor(rules, codes, self.belief.padded_width, focus_codes,
                                     objective, where=self.belief.flat, self_code=self_code,
                                     world_curiosity=config.world_curiosity,
                                     encounter_curiosity=config.encounter_curiosity,
                                     made_of=made_of, doubtful=doubtful,
-                                    agent_persists=config.agent_persists)
+                                    agent_persists=config.agent_persists,
+                                    compiled_parts=self._compiled[1])
         return self._predictor
 
     def confirmations_needed(self) -> int:

@@ -18,7 +18,7 @@ results up instead of matching rules.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable, Iterable, Optional
 
 from nace_cli.agent.rules import Rule
@@ -60,6 +60,9 @@ class CompiledRule:
     the rest of the step."""
     about_self: bool = True
     """Whether a precondition is on the agent: the agent's doing, not the world's."""
+    layouts: dict = field(default_factory=dict, compare=False, repr=False)
+    """For each precondition, by its offset: how the rule's cells lie around it when it is
+    the anchor (:func:`_layout`)."""
 
     size: int = field(init=False)
     """How many preconditions the rule has (kept, not counted: ranking reads it constantly)."""
@@ -86,15 +89,18 @@ class AnchorGroup:
 
     def add(self, anchor: int, compiled: CompiledRule) -> None:
         self.entries.append((anchor, compiled))
-        for delta, _ in compiled.conditions:
-            relative = delta - anchor
-            dr, dc = _split(relative, self.width)
-            if dr == 0:
-                self.col_span = [min(self.col_span[0], dc), max(self.col_span[1], dc)]
-            elif dc == 0:
-                self.row_span = [min(self.row_span[0], dr), max(self.row_span[1], dr)]
-            else:
-                self.others.add(relative)
+        col_low, col_high, row_low, row_high, others = compiled.layouts[anchor]
+        col_span, row_span = self.col_span, self.row_span
+        if col_low < col_span[0]:
+            col_span[0] = col_low
+        if col_high > col_span[1]:
+            col_span[1] = col_high
+        if row_low < row_span[0]:
+            row_span[0] = row_low
+        if row_high > row_span[1]:
+            row_span[1] = row_high
+        if others:
+            self.others.update(others)
 
     def freeze(self) -> None:
         """Fix the footprint: the cells around an anchor that this group's rules read, as a
@@ -110,6 +116,23 @@ def _split(flat: int, width: int) -> tuple[int, int]:
     if dc > width // 2:
         dr, dc = dr + 1, dc - width
     return dr, dc
+
+
+def _layout(conditions: tuple[tuple[int, int], ...], anchor: int, width: int) -> tuple:
+    """How a rule's cells lie around the precondition at offset ``anchor``: the columns it
+    reads in the anchor's row and the rows in its column, each as ``(lowest, highest)`` with
+    the anchor's own, and the offsets of the other cells."""
+    cols, rows, others = [0], [0], []
+    for delta, _ in conditions:
+        relative = delta - anchor
+        dr, dc = _split(relative, width)
+        if dr == 0:
+            cols.append(dc)
+        elif dc == 0:
+            rows.append(dr)
+        else:
+            others.append(relative)
+    return min(cols), max(cols), min(rows), max(rows), tuple(others)
 
 
 def signature(rules: list[tuple[Rule, float]], codes: dict[str, int], focus_codes: frozenset,
@@ -175,35 +198,24 @@ class Predictor:
                  world_curiosity: bool = False, encounter_curiosity: bool = False,
                  made_of: Optional[tuple] = None,
                  doubtful: Optional[dict[Rule, float]] = None,
-                 agent_persists: bool = False) -> None:
+                 agent_persists: bool = False,
+                 compiled_parts: Optional[dict] = None) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
-        ``CompiledRule.doubt``)."""
+        ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
+        each rule before, to be kept and used again by the predictors that follow, for one
+        map width and one agent's code (the codes of glyphs never change)."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
         for order, (rule, expectation) in enumerate(rules):
-            compiled = self._compile(rule, order, expectation, codes, where)
+            compiled = self._compile(rule, order, expectation, codes, where, doubtful,
+                                     compiled_parts)
             if compiled is None:
                 continue
-            if doubtful and rule in doubtful and not compiled.inert:
-                # that some other cell stays as it is (the wall behind the agent) is nothing
-                # to check: it is seldom in view when it could be seen to come true
-                compiled = replace(compiled, doubt=doubtful[rule])
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
-            # a rule about the agent is attended where the agent is; others where their
-            # focus objects are, and only where their own cell holds what they need: the
-            # agent can try what it is unsure of, but a cat far from the food says nothing
-            # about what happens when a cat walks into food
-            about_self = any(code == self_code for _, code in compiled.conditions)
-            if not about_self:
-                compiled = replace(
-                    compiled, about_self=False,
-                    own=next((code for delta, code in compiled.conditions if delta == 0), None),
-                    sources=tuple((delta, code) for delta, code in compiled.conditions
-                                  if delta != 0 and code == compiled.result
-                                  and code in self.focus_codes))
+            about_self = compiled.about_self
             for delta, code in compiled.conditions:
                 if code == self_code if about_self else code in self.focus_codes:
                     group = by_code.get(code)
@@ -234,17 +246,44 @@ class Predictor:
         """Whether to keep predictions to look up; worth it only for a predictor used again."""
 
     def _compile(self, rule: Rule, order: int, expectation: float, codes: dict[str, int],
-                 where) -> Optional[CompiledRule]:
-        if rule.result not in codes or any(v not in codes for _, _, v in rule.conditions):
-            return None  # a glyph this map has never shown cannot match
-        conditions = tuple((dr * self.width + dc, codes[v]) for dr, dc, v in rule.conditions)
-        at = None if rule.where is None or where is None else where(rule.where)
-        result = codes[rule.result]
-        inert = (result != self.self_code and (0, result) in conditions
-                 and rule.reward == 0 and rule.inventory_after == rule.inventory)
-        reach = tuple(abs(dr) + abs(dc) for dr, dc, _ in rule.conditions)
-        return CompiledRule(rule, order, conditions, result, expectation, at, reach,
-                            inert=inert)
+                 where, doubtful: Optional[dict[Rule, float]],
+                 kept: Optional[dict]) -> Optional[CompiledRule]:
+        parts = None if kept is None else kept.get(rule)
+        if parts is None:
+            if rule.result not in codes or any(v not in codes for _, _, v in rule.conditions):
+                return None  # a glyph this map has never shown cannot match
+            conditions = tuple((dr * self.width + dc, codes[v]) for dr, dc, v in rule.conditions)
+            at = None if rule.where is None or where is None else where(rule.where)
+            result = codes[rule.result]
+            inert = (result != self.self_code and (0, result) in conditions
+                     and rule.reward == 0 and rule.inventory_after == rule.inventory)
+            reach = tuple(abs(dr) + abs(dc) for dr, dc, _ in rule.conditions)
+            # a rule about the agent is attended where the agent is; others where their
+            # focus objects are, and only where their own cell holds what they need: the
+            # agent can try what it is unsure of, but a cat far from the food says nothing
+            # about what happens when a cat walks into food
+            about_self = any(code == self.self_code for _, code in conditions)
+            own = None if about_self else \
+                next((code for delta, code in conditions if delta == 0), None)
+            feeders = () if about_self else tuple(
+                (delta, code) for delta, code in conditions if delta != 0 and code == result)
+            layouts = {delta: _layout(conditions, delta, self.width) for delta, _ in conditions}
+            parts = [(conditions, result, at, reach, inert, about_self, own, feeders, layouts),
+                     None]
+            if kept is not None:
+                kept[rule] = parts
+        (conditions, result, at, reach, inert, about_self, own, feeders, layouts), last = parts
+        # that some other cell stays as it is (the wall behind the agent) is nothing to
+        # check: it is seldom in view when it could be seen to come true
+        doubt = doubtful[rule] if doubtful and not inert and rule in doubtful else 1.0
+        sources = tuple(feeder for feeder in feeders if feeder[1] in self.focus_codes) \
+            if feeders else ()
+        if last is not None and last.order == order and last.expectation == expectation \
+                and last.doubt == doubt and last.sources == sources:
+            return last  # as the predictor before compiled it
+        parts[1] = CompiledRule(rule, order, conditions, result, expectation, at, reach, own,
+                                sources, doubt, inert, about_self, layouts)
+        return parts[1]
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
         """Whether some rule says what this action does to the agent or next to it."""

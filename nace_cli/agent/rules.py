@@ -122,7 +122,11 @@ class Evidence:
 
     @property
     def expectation(self) -> float:
-        return (self.frequency - 0.5) * self.confidence + 0.5
+        # the frequency and the confidence above, worked out here at once: planning reads
+        # every rule's expectation at every step
+        total = self.positive + self.negative
+        frequency = self.positive / total if total else 0.5
+        return (frequency - 0.5) * (total / (total + 1)) + 0.5
 
     def add(self, positive: bool, cap: int) -> None:
         """One more observation; at the cap it replaces one of the other sign instead, so that
