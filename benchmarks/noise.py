@@ -9,8 +9,9 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
     python benchmarks/noise.py --set slips_as_done=false         # any agent parameter
     python benchmarks/noise.py --reference --envs                # beside the reference
 
-Levels: the mean score over seeds of ``--steps`` steps from no knowledge, the worst seed in
-brackets, and steps per second; each slippery column also gives the share of the noise-free
+Levels: the mean score over seeds of ``--steps`` steps from no knowledge (the score and the
+times the level's objective was brought about: the cup on the table earns no score), the
+worst seed in brackets, and steps per second; each slippery column also gives the share of the noise-free
 mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid
 extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps (the mean
 episode reward of the second half), its worst run, and the wall time of the evaluation.
@@ -65,8 +66,8 @@ def level_run(job: tuple[str, int, int, float, float, str, dict]) -> tuple[tuple
     else:
         agent = NaceAgent(env.spec, config(variant, threshold, settings), seed=seed)
         result = run(env, agent, steps, seed)
-    return ((level, slippery, threshold, variant), result.score, result.steps / result.seconds,
-            result.slowest_step)
+    return ((level, slippery, threshold, variant), result.score + result.objectives,
+            result.steps / result.seconds, result.slowest_step)
 
 
 def main(argv: list[str]) -> int:

@@ -337,10 +337,10 @@ class Hypothesizer:
                     # to change by itself (a cat in the way is in the way)
                     blocker, behind = line[1], line[2]
                     value = int(before[PAD + blocker[0], PAD + blocker[1]])
-                    still = focus.members.get(codebook.glyph(value), 1) == 0
+                    still = focus.members.get(codebook.glyph(value), 0) == 0
                     if still and value != agent_code and _inside(behind, step) \
                             and int(before[PAD + behind[0], PAD + behind[1]]) not in (
-                                UNKNOWN, floor):
+                                UNKNOWN, floor, value):
                         own.append(behind)
                 clusters.append(own)
                 placed.update(own)
