@@ -55,6 +55,32 @@ oooooooooooooo
         assert any("o" in {g for _, _, g in rule.conditions} for rule in blocked) is behind
 
 
+def test_what_stands_behind_counts_for_objects_never_seen_alone_but_not_the_same_again():
+    level = """map:
+oooooooooooooo
+o            o
+o x0o        o
+o   0        o
+o     oo     o
+oooooooooooooo
+"""
+    # two balls in view from the first step, so neither is ever alone: blocked by the one
+    # against the wall, then beside the other, in the open; then into a wall with a wall
+    # behind it
+    agent, _ = scripted(level, "du" + "r" + "d" + "r")
+    assert agent.belief.agent == (3, 3)
+    blocked = [rule for rule in agent.knowledge.rules
+               if rule.action == "right" and {g for _, _, g in rule.conditions} >= {"x", "0"}]
+    assert any("o" in {g for _, _, g in rule.conditions} for rule in blocked)
+    push = agent.imagine("right")  # the ball in the open: what a push does is not known
+    assert push is not None and push.certainty < 1.0
+    agent, _ = scripted(level, "du" + "dd" + "rrr" + "r")  # into a wall with a wall behind
+    assert agent.belief.agent == (4, 5)
+    walled = [rule for rule in agent.knowledge.rules
+              if rule.action == "right" and {g for _, _, g in rule.conditions} >= {"x", "o"}]
+    assert walled and all(len(rule.conditions) == 2 for rule in walled)
+
+
 def predicted(agent: NaceAgent, at: tuple[int, int], ball: tuple[int, int],
               walls: tuple[tuple[int, int], ...] = ()) -> Prediction:
     """The agent's present state with the agent and the ball moved to ``at`` and ``ball``,

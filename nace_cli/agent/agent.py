@@ -18,6 +18,9 @@ from nace_cli.agent.rules import Rule, direction_word, faces_a_way
 from nace_cli.agent.state import PAD, UNKNOWN, Belief, Codebook, FirstSight
 from nace_cli.world.env import EnvSpec, Observation
 
+COMPILED_LIMIT = 50_000
+"""Most rules whose compiled form is kept for the next predictor; past it, they start over."""
+
 BEHAVIOURS = ("ACHIEVE", "CURIOUS", "EXPLORE", "BABBLE")
 MANUAL = "MANUAL"
 """The behaviour of a step whose action a person chose."""
@@ -315,7 +318,7 @@ class NaceAgent:
             self._predictor.remember = True  # the rules hold still: its searches repeat
             return self._predictor  # it predicts what a new one would, and remembers more
         holds_for = (self_code, self.belief.padded_width)
-        if self._compiled[0] != holds_for:
+        if self._compiled[0] != holds_for or len(self._compiled[1]) > COMPILED_LIMIT:
             self._compiled = (holds_for, {})
         self._predictor = Predictor(rules, codes, self.belief.padded_width, focus_codes,
                                     objective, where=self.belief.flat, self_code=self_code,
