@@ -11,8 +11,8 @@ thresholds (the paper: a higher threshold helps under noise, but costs samples).
 
 Levels: the mean score over seeds of ``--steps`` steps from no knowledge (the score and the
 times the level's objective was brought about: the cup on the table earns no score), the
-worst seed in brackets, and steps per second; each slippery column also gives the share of the noise-free
-mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid
+worst seed in brackets, and steps per second; each slippery column also gives the share of
+the noise-free mean, and the last column the slowest step of any run of the row. MiniGrid (the minigrid
 extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps (the mean
 episode reward of the second half), its worst run, and the wall time of the evaluation.
 

@@ -333,8 +333,10 @@ class Hypothesizer:
                 if self.config.behind_blockers and len(own) == 2 and not step.changed[line[0]]:
                     # an object that stopped the agent may have been stopped itself, by what
                     # stands behind it (a ball against a wall): that is part of the cause,
-                    # unless nothing stands there but the floor, or the object is one seen
-                    # to change by itself (a cat in the way is in the way)
+                    # unless nothing stands there but the floor or another of the same (a
+                    # wall behind a wall), or the object is one seen to change by itself (a
+                    # cat in the way is in the way); a value never seen alone in the map,
+                    # whose changes are not counted, has not been seen to
                     blocker, behind = line[1], line[2]
                     value = int(before[PAD + blocker[0], PAD + blocker[1]])
                     still = focus.members.get(codebook.glyph(value), 0) == 0
