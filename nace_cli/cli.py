@@ -164,6 +164,9 @@ _OPTIONS: dict[str, object] = {
     "still_slips": (
         "With --explain-slips, once a slip is seen: a certain move that left the agent where "
         "it was is a slip too if another action certainly foresees it staying."),
+    "off_line_slips": (
+        "With --explain-slips: a move that took the agent one cell another way than it is "
+        "named after is a slip, from the first step, and the move it went as."),
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),

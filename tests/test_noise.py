@@ -100,9 +100,11 @@ def food_on_the_left_pays(rule: Rule, action: str) -> bool:
 @pytest.mark.parametrize("by_moves", [True, False])
 def test_a_slip_no_rule_foresaw_is_known_by_how_it_moved_the_agent(by_moves):
     """The second slip takes the agent left onto food it has never eaten: no rule foresaw
-    the reward, but it moved the agent as 'left' always has, which 'right' never did."""
+    the reward, but it moved the agent as 'left' always has, which 'right' never did (the
+    way 'right' is named after is left out of it: ``off_line_slips`` would know it by that)."""
     env = Slipping(GridWorld(parse_level(FOOD_FIELD)), "right", "left", {9, 13})
-    agent = NaceAgent(env.spec, AgentConfig(slips_by_moves=by_moves), seed=1)
+    agent = NaceAgent(env.spec, AgentConfig(slips_by_moves=by_moves, off_line_slips=False),
+                      seed=1)
     stepper = AgentRun(env, agent, seed=1)
     slipped = []
     for number in range(13):
@@ -208,6 +210,44 @@ def test_a_slip_backwards_teaches_nothing_about_the_agents_cell_from_behind_it(o
     agent, _ = walk(config, slip_at={9})
     assert any(leaves_with_floor_behind(rule) for rule in agent.knowledge.rules) \
         is not own_line_only
+
+
+@pytest.mark.parametrize("off_line", [True, False])
+def test_a_slip_on_the_very_first_step_is_known_by_the_way_it_went(off_line):
+    """Asked to go right on its first step, the agent goes left. No rule exists yet that
+    could foresee either, but the move went the way 'left' is named after: with
+    ``off_line_slips`` that is a slip, counted, and learned from as a step left; without it,
+    the agent learns that moving right brings it into the cell on its left. Later moves,
+    each going its own way, are no slips either way."""
+    env = Slipping(field(), "right", "left", {1})
+    agent = NaceAgent(env.spec, AgentConfig(off_line_slips=off_line), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    stepper.step("right")
+    assert agent.slipped == ("left" if off_line else None)
+    assert agent._slips == (1 if off_line else 0)
+    rules = agent.knowledge.rules
+    assert any(moved_left_on(rule) for rule in rules) is not off_line
+    assert any(rule.action == "left" and rule.result == "x" and (0, 1, "x") in rule.conditions
+               for rule in rules) is off_line
+    for action in ["right", "left", "up", "down"] * 2:
+        stepper.step(action)
+        assert agent.slipped is None
+
+
+def cup_placements(config: AgentConfig, seed: int) -> int:
+    """How often the agent puts the cup on the table in 300 steps at slippery 0.1."""
+    from nace_cli.runner import prepare, run
+    from nace_cli.world.level import resolve_level
+    env, agent = prepare(resolve_level("cup-on-table"), config, seed, slippery=0.1)
+    return run(env, agent, 300, seed).objectives
+
+
+def test_a_first_step_slip_does_not_keep_the_cup_off_the_table():
+    """cup-on-table at slippery 0.1, seed 3: the first step slips, before any rule exists.
+    Learned from, it leaves "the floor below: the agent's cell becomes floor", which beats the
+    cup's swap on its evidence, and the agent never places the cup; known as a slip, it does."""
+    assert cup_placements(AgentConfig(), 3) >= 4
+    assert cup_placements(AgentConfig(off_line_slips=False), 3) == 0
 
 
 def test_a_slip_beside_the_edge_of_the_map_is_checked_without_error():

@@ -157,6 +157,14 @@ class NaceAgent:
                                                    decided_with[2], shift)
             self._checked += 1
             self._slips += self.slipped is not None
+        off_line = False
+        if self.config.explain_slips and self.config.off_line_slips and \
+                self.slipped is None and action is not None:
+            self.slipped = self._moved_off_line(action, shift)
+            if self.slipped is not None:
+                off_line = True
+                self._checked += decided_with is None or expected is None
+                self._slips += 1
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         # nor from a step the time ran out on: the world may have cut the action short (a
@@ -164,11 +172,12 @@ class NaceAgent:
         cut_short = self.config.skip_cut_short and observation.timed_out
         learning = action is not None and self.slipped is None and not cut_short
         lesson = (step, self._applied) if learning else None
-        if self.slipped is not None and self.config.slips_as_done and not cut_short and \
-                step.values_before != step.values_after:
+        if self.slipped is not None and self.config.slips_as_done and not cut_short and (
+                off_line or step.values_before != step.values_after):
             # ... but a slip that gained or lost is a step of the action it went as, and
-            # is learned from as one: a gain may be rare (a catch)
-            lesson = self._as_done(step, self.slipped, decided_with[1], decided_with[2])
+            # is learned from as one: a gain may be rare (a catch); so is a move that went
+            # the way another move is named after, which is that move for certain
+            lesson = self._as_done(step, self.slipped, *(decided_with or (None, None, None))[1:])
         if observation.agent != was_at:
             if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
@@ -245,15 +254,32 @@ class NaceAgent:
         return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
             else None
 
-    def _as_done(self, step: StepChanges, action: str, predictor: Predictor,
-                 start: Prediction) -> tuple[StepChanges, Optional[dict[tuple[int, int], Rule]]]:
+    def _as_done(self, step: StepChanges, action: str, predictor: Optional[Predictor],
+                 start: Optional[Prediction]
+                 ) -> tuple[StepChanges, Optional[dict[tuple[int, int], Rule]]]:
         """The step as one of ``action``, and the rules that action's prediction applied
-        where it was decided (from ``start``), for learning from a slip that went as it."""
-        predicted = predictor.predict(start.cells, start.anchors, start.inventory, action)
+        where it was decided (from ``start``; none where no prediction was made), for
+        learning from a slip that went as it."""
+        predicted = None if predictor is None or start is None else \
+            predictor.predict(start.cells, start.anchors, start.inventory, action)
         if predicted is None:
             return step.as_done(action, None), None
         grid, applied, unsure, _ = self._read(predicted)
         return step.as_done(action, grid, unsure), applied
+
+    def _moved_off_line(self, action: str, shift: tuple[int, int]) -> Optional[str]:
+        """The move named after the way the agent went, where a move named after another way
+        took it one cell that way, and has not taken it there at least as often as the way
+        it is named after: a slip, seen as one from the very first step, before any rule
+        could foresee where the agent should have gone."""
+        way = DIRECTION.get(action)
+        if way is None or shift == way or shift not in DIRECTION.values():
+            return None
+        made = self._all_moves[action]  # this step included
+        if made[shift] - 1 >= max(made[way], 1):
+            return None
+        return next((other for other in self.spec.actions if DIRECTION.get(other) == shift),
+                    None)
 
     def _moved_as_another(self, action: str, shift: tuple[int, int]) -> Optional[str]:
         """Once the world has been seen to slip: the action whose usual move the agent made,

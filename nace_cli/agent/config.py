@@ -118,6 +118,14 @@ class AgentConfig:
     certainly foresees it staying and everything seen as it came (a step into the wall, or
     staying put while the ball rolls on). Otherwise a slip in front of the goal teaches that
     stepping onto the goal goes nowhere."""
+    off_line_slips: bool = True
+    """With ``explain_slips``: a move that took the agent one cell another way than the one it
+    is named after (and than it has gone as often) is a slip, from the first step on, before
+    any rule could tell; with ``slips_as_done`` it is learned from as the move named after the
+    way it went, which it was. Otherwise a slip on the very first step is learned from as the
+    move asked for: the cell the agent left, a change with no cause along that move's line,
+    is paired with each neighbour in turn, and "the floor behind: the agent's cell empties"
+    is then confirmed by every move."""
     own_line_only: bool = True
     """Where a change behind the agent takes the agent's cell in as a precondition, no rule
     for the agent's cell is made from that step (from that cluster, nor from the agent's own
@@ -175,6 +183,7 @@ PAPER_SETTINGS = {
     "rival_evidence": False,
     "doubt_under_noise": False,
     "own_line_only": False,
+    "off_line_slips": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 
