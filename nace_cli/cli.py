@@ -167,6 +167,9 @@ _OPTIONS: dict[str, object] = {
     "off_line_slips": (
         "With --explain-slips: a move that took the agent one cell another way than it is "
         "named after is a slip, from the first step, and the move it went as."),
+    "blocked_destinations": (
+        "A payoff beside an object is learned for every move ending where the agent was seen "
+        "to end its move."),
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),

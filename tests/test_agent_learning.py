@@ -15,7 +15,7 @@ import pytest
 
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
-from nace_cli.runner import StepReport, prepare, run
+from nace_cli.runner import AgentRun, StepReport, prepare, run
 from nace_cli.world import GridWorld, Observation, parse_level, resolve_level
 from nace_cli.world.env import EnvSpec
 
@@ -89,6 +89,43 @@ def test_the_agent_goes_to_meet_the_pong_ball_and_learns_to_catch_it():
     assert result.first_event_step.get("catch", 999) <= 40
     assert result.events["catch"] >= 12
     assert result.events["catch"] > result.events.get("ball missed", 0)
+
+
+WALL_CATCH = """\
+name: wall-catch
+view: 4 3
+actions: up down stay
+symmetric: no
+map:
+oooooooo
+oo
+oo
+oox  c
+oooooooo
+"""
+
+
+@pytest.mark.parametrize("blocked", [True, False])
+def test_a_catch_made_pressing_against_the_wall_is_learned_where_the_agent_stood(blocked):
+    """The agent presses down against the bottom wall while the ball rolls into it: the
+    catch came from where the agent stood, beside the ball. With ``blocked_destinations``
+    that is what it learns, for staying put there and for the moves that end there; without
+    it the move is taken to have gone down, and the catch is learned for standing one cell
+    below the ball's row, where no ball is caught."""
+    env = GridWorld(parse_level(WALL_CATCH))
+    agent = NaceAgent(env.spec, AgentConfig(blocked_destinations=blocked), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    for _ in range(3):
+        report = stepper.step("down")
+        assert report.observation.agent == (3, 2)
+    assert report.observation.reward == 1
+    paying = {(rule.action, rule.conditions) for rule in agent.knowledge.rules
+              if rule.reward > 0}
+    beside = ("stay", ((0, -1, "x"), (0, 0, "c")))
+    from_above = ("down", ((-1, -1, "x"), (0, 0, "c")))
+    one_off = ("stay", ((0, 0, "c"), (1, -1, "x")))
+    assert (beside in paying and from_above in paying) is blocked
+    assert (one_off in paying) is not blocked
 
 
 def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():

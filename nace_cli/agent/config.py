@@ -126,6 +126,13 @@ class AgentConfig:
     move asked for: the cell the agent left, a change with no cause along that move's line,
     is paired with each neighbour in turn, and "the floor behind: the agent's cell empties"
     is then confirmed by every move."""
+    blocked_destinations: bool = True
+    """A payoff beside an object where the agent ended its move (a pong ball caught) is made a
+    rule for every move that ends there, from the cell each would start from. A move that
+    left the agent where it was, and not by bumping into the object (pressing against the
+    wall as the ball rolls in), ends where it began. Otherwise it is taken to have gone one
+    cell the way it is named after, and the catch is learned for standing still one cell
+    off, where no ball is ever caught."""
     own_line_only: bool = True
     """Where a change behind the agent takes the agent's cell in as a precondition, no rule
     for the agent's cell is made from that step (from that cluster, nor from the agent's own
@@ -184,6 +191,7 @@ PAPER_SETTINGS = {
     "doubt_under_noise": False,
     "own_line_only": False,
     "off_line_slips": False,
+    "blocked_destinations": False,
 }
 """The settings that make this agent the paper's, as far as switches go (``--paper``)."""
 

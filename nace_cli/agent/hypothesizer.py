@@ -195,16 +195,21 @@ class Hypothesizer:
         for _, rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
             if step.values_before != step.values_after:
-                for variant in self._same_destination(rule, agent_glyph):
+                for variant in self._same_destination(rule, agent_glyph, step):
                     knowledge.add(variant, observed=False, rivals_count=self.rivals_count)
         knowledge.forget_refuted(self.config.forget_below)
 
-    def _same_destination(self, rule: Rule, agent_glyph: Optional[str]) -> list[Rule]:
+    def _same_destination(self, rule: Rule, agent_glyph: Optional[str],
+                          step: Optional[StepChanges] = None) -> list[Rule]:
         """For a payoff that came from where the agent stood after its move, next to an object
         (a pong ball caught), the same rule for every other action that ends the move on that
         same cell: standing still beside the ball, stepping down or up in front of it.
         An action done facing a way (``drop-left``) is none of those: what it does depends on
-        the way it faces, not on where the agent ends up."""
+        the way it faces, not on where the agent ends up. A move into the object ends on it
+        (an egg handed over). With ``blocked_destinations``, a move that left the agent where
+        it was (``step``), and not by bumping into the object, ends where it began (pressing
+        against the wall as the ball rolls in), and the same rule is made for the move
+        itself, from the cell it would have come from."""
         if agent_glyph is None or len(rule.conditions) != 2 or rule.where is not None \
                 or faces_a_way(rule.action):
             return []
@@ -213,12 +218,17 @@ class Hypothesizer:
         if len(at) != 1 or len(other) != 1 or other[0][:2] != (0, 0):
             return []
         moved = DIRECTION.get(rule.action, (0, 0))
+        if self.config.blocked_destinations and step is not None and \
+                step.agent_after == step.agent_before and \
+                (at[0][0] + moved[0], at[0][1] + moved[1]) != (0, 0):
+            moved = (0, 0)  # it stayed where it was, and not for bumping into the object
         end = (at[0][0] + moved[0], at[0][1] + moved[1])
         variants = []
         for action in self.actions:
-            step = DIRECTION.get(action, (0, 0))
-            start = (end[0] - step[0], end[1] - step[1])
-            if action != rule.action and start != (0, 0) and within_reach(*start) \
+            way = DIRECTION.get(action, (0, 0))
+            start = (end[0] - way[0], end[1] - way[1])
+            if (action != rule.action or start != at[0]) and start != (0, 0) and \
+                    within_reach(*start) \
                     and not faces_a_way(action):
                 conditions = tuple(sorted([(start[0], start[1], agent_glyph), other[0]]))
                 variants.append(Rule(action, rule.inventory, conditions, rule.result,

@@ -30,6 +30,8 @@ class StepChanges:
     values_before: tuple[int, ...]
     values_after: tuple[int, ...]
     agent_before: tuple[int, int]
+    agent_after: Optional[tuple[int, int]] = None
+    """Where the environment says the agent is after the step (None: not given)."""
 
     @property
     def reward(self) -> int:
@@ -118,4 +120,4 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
             mismatched[cell] = True
     return StepChanges(action, before, belief.grid.copy(), attended, changed, mismatched,
                        values_before or tuple(observation.values), tuple(observation.values),
-                       agent_before)
+                       agent_before, observation.agent)
