@@ -122,6 +122,15 @@ _OPTIONS: dict[str, object] = {
                                       help="Most states waiting in the planner's queue.")),
     "max_states": (int, typer.Option(AgentConfig.max_states, min=1,
                                      help="Most predicted states one search visits.")),
+    "deep_searches": (
+        "Search again with --deep-factor times the budget before exploring, where the search "
+        "ran out of it with nothing found (slow where the world moves by itself)."),
+    "deep_factor": (int, typer.Option(AgentConfig.deep_factor, min=1,
+                                      help="With --deep-searches: how many times the budget.")),
+    "deep_wait": (int, typer.Option(
+        AgentConfig.deep_wait, min=1,
+        help="With --deep-searches: steps before a deeper search that found nothing is made "
+             "again under the same rules.")),
     "threshold": (float, typer.Option(AgentConfig.threshold, min=0.0, max=1.0,
                                       help="Truth expectation a rule needs to be used.")),
     "world_curiosity": "Also plan toward uncertain changes the agent does not cause.",

@@ -128,6 +128,38 @@ def test_a_catch_made_pressing_against_the_wall_is_learned_where_the_agent_stood
     assert (one_off in paying) is not blocked
 
 
+WIDE_CUP = """\
+name: wide-cup
+objective: cup above table
+map:
+oooooooooooooooooooooooo
+o                      o
+o                      o
+o  oo                  o
+o                      o
+o              o       o
+o       oo     o     o o
+o           oo o       o
+o  u                   o
+o        o          xo o
+oooo   ooo       T     o
+oooooooooooooooooooooooo
+"""
+
+
+@pytest.mark.parametrize("deep", [True, False])
+def test_a_cup_across_a_wide_room_is_brought_to_the_table_by_a_deeper_search(deep):
+    """``nace generate cup-on-table --width 24 --height 12 --seed 1``: the cup is fourteen
+    columns from the table, and bringing it there a swap at a time takes more states than
+    one search's budget. With ``deep_searches`` the search that ran out of budget is made
+    again with a larger one, and the cup is put on the table; without, the agent explores."""
+    env = GridWorld(parse_level(WIDE_CUP))
+    agent = NaceAgent(env.spec, AgentConfig(deep_searches=deep), seed=1)
+    result = run(env, agent, 300, seed=1)
+    assert (result.objectives >= 2) is deep
+    assert (result.objectives == 0) is not deep
+
+
 def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():
     # measured (300 steps, seed 2): 46 points with paid shortcuts, 4 fences crossed; 34 points
     # without, 1 fence crossed (the one curiosity tried)

@@ -83,6 +83,9 @@ class NaceAgent:
         """Observations taken in so far; a model built after the last one still holds."""
         self._model: Optional[tuple[int, Predictor, Prediction]] = None
         self._predictor: Optional[Predictor] = None
+        self._deep_failed: Optional[tuple] = None
+        """With ``deep_searches``: the rules and step of the last deeper search that found
+        nothing."""
         """The last predictor made: used again while the rules stay as they are."""
         self._planned_with: Optional[tuple] = None
         """The signature of the predictor the last search was made with."""
@@ -537,12 +540,41 @@ class NaceAgent:
             if bold.achieve is not None or (
                     bold.curious is not None and bold.curious.score < config.curiosity_ceiling):
                 found = bold
+        if config.deep_searches and found.cut and found.achieve is None and (
+                found.curious is None or found.curious.score >= config.curiosity_ceiling):
+            found = self._deeper(found, predictor, start, age, caution, orders)
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
         elif behaviour == "ACHIEVE":
             plan = self._keep_achieving(plan, predictor, start)
         return behaviour, plan, found.states
+
+    def _deeper(self, found: SearchResult, predictor: Predictor, start: Prediction,
+                age: Callable[[Prediction], int], caution: Optional[Caution],
+                orders: Optional[dict]) -> SearchResult:
+        """With ``deep_searches``: where the search ran out of budget with nothing to gain and
+        nothing to find out, the same search with ``deep_factor`` times the budget (a cup to
+        bring across a wide room takes more states than a room's width). One that finds
+        nothing either is not made again until the rules change, or ``deep_wait`` steps on."""
+        config = self.config
+        rules = predictor.signature[0]
+        if self._deep_failed is not None and self._deep_failed[0] == rules and \
+                self._steps - self._deep_failed[1] < config.deep_wait:
+            return found
+        deep = search(predictor, start, self.spec.actions, age, config.horizon,
+                      config.queue_bound * config.deep_factor,
+                      config.max_states * config.deep_factor, self.loss_steps(),
+                      caution.allows if caution is not None else None, orders,
+                      self._previous,
+                      caution.contact if caution is not None and config.wary_experiments
+                      else None)
+        if deep.achieve is not None or (
+                deep.curious is not None and deep.curious.score < config.curiosity_ceiling):
+            self._deep_failed = None
+            return deep
+        self._deep_failed = (rules, self._steps)
+        return found
 
     def _cheapest_first(self) -> dict[Optional[str], tuple[str, ...]]:
         """For each action before (None: none yet this episode), the actions from the fewest

@@ -17,6 +17,17 @@ class AgentConfig:
     """Most predicted states waiting in the search's queue at any time."""
     max_states: int = 8000
     """Most distinct predicted states one search visits in all."""
+    deep_searches: bool = False
+    """Where the search ran out of budget with nothing to gain and nothing to find out, search
+    again with ``deep_factor`` times the budget, before exploring: a cup to bring across a
+    wide room, a swap at a time, takes more states than ``max_states``. A deeper search that
+    finds nothing either is not made again until the rules change, or ``deep_wait`` steps
+    on. Off by default: where the world moves by itself (a cat) every state is new and
+    costly, and one deeper search can take most of a minute (docs/agent.md)."""
+    deep_factor: int = 8
+    """See ``deep_searches``."""
+    deep_wait: int = 20
+    """See ``deep_searches``."""
     threshold: float = 0.5
     """Rules with a truth expectation at or below this are not used for planning."""
     evidence_cap: int = 20
@@ -173,6 +184,7 @@ PAPER_SETTINGS = {
     "stale_after_gain": False,
     "shared_turns": False,
     "agent_persists": False,
+    "deep_searches": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,

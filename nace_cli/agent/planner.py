@@ -36,6 +36,8 @@ class SearchResult:
     curious: Optional[Plan] = None
     explore: Optional[Plan] = None
     states: int = 0
+    cut: bool = False
+    """Whether the budget (``max_states`` or ``queue_bound``) left states unsearched."""
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
@@ -127,9 +129,12 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 explore_score = gained
             if len(queue) < queue_bound:
                 push((predicted, plan_actions))
+            else:
+                result.cut = True
     if risky_into and into in safe:
         result.curious = safe[into]  # the same experiment, made where it loses nothing
     result.states = len(seen)
+    result.cut = result.cut or bool(queue)
     return result
 
 
