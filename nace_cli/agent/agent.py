@@ -83,10 +83,10 @@ class NaceAgent:
         """Observations taken in so far; a model built after the last one still holds."""
         self._model: Optional[tuple[int, Predictor, Prediction]] = None
         self._predictor: Optional[Predictor] = None
+        """The last predictor made: used again while the rules stay as they are."""
         self._deep_failed: Optional[tuple] = None
         """With ``deep_searches``: the rules and step of the last deeper search that found
         nothing."""
-        """The last predictor made: used again while the rules stay as they are."""
         self._planned_with: Optional[tuple] = None
         """The signature of the predictor the last search was made with."""
         self._steps = 0
