@@ -180,7 +180,8 @@ class NaceAgent:
             # ... but a slip that gained or lost is a step of the action it went as, and
             # is learned from as one: a gain may be rare (a catch); so is a move that went
             # the way another move is named after, which is that move for certain
-            lesson = self._as_done(step, self.slipped, *(decided_with or (None, None, None))[1:])
+            predictor, start = decided_with[1:] if decided_with is not None else (None, None)
+            lesson = self._as_done(step, self.slipped, predictor, start)
         if observation.agent != was_at:
             if learning and abs(shift[0]) + abs(shift[1]) == 1:
                 self._moves.setdefault(action, Counter())[shift] += 1
@@ -524,24 +525,14 @@ class NaceAgent:
         config = self.config
         caution = self.caution(predictor)
         orders = self._cheapest_first() if config.cheap_ties else None
-        found = search(predictor, start, self.spec.actions, age, config.horizon,
-                       config.queue_bound, config.max_states, self.loss_steps(),
-                       caution.allows if caution is not None else None, orders,
-                       self._previous,
-                       caution.contact if caution is not None and config.wary_experiments
-                       else None)
-        if caution is not None and caution.refused and found.achieve is None and (
-                found.curious is None or found.curious.score >= config.curiosity_ceiling):
+        found = self._plans(predictor, start, age, caution, orders)
+        if caution is not None and caution.refused and not self._worth_following(found):
             # no experiment is left that can be undone: one that cannot is better than none
             # (a box is placed on its target only by a push nothing can take back)
-            bold = search(predictor, start, self.spec.actions, age, config.horizon,
-                          config.queue_bound, config.max_states, self.loss_steps(),
-                          orders=orders, first=self._previous)
-            if bold.achieve is not None or (
-                    bold.curious is not None and bold.curious.score < config.curiosity_ceiling):
+            bold = self._plans(predictor, start, age, None, orders)
+            if self._worth_following(bold):
                 found = bold
-        if config.deep_searches and found.cut and found.achieve is None and (
-                found.curious is None or found.curious.score >= config.curiosity_ceiling):
+        if config.deep_searches and found.cut and not self._worth_following(found):
             found = self._deeper(found, predictor, start, age, caution, orders)
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
@@ -549,6 +540,23 @@ class NaceAgent:
         elif behaviour == "ACHIEVE":
             plan = self._keep_achieving(plan, predictor, start)
         return behaviour, plan, found.states
+
+    def _plans(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
+               caution: Optional[Caution], orders: Optional[dict],
+               scale: int = 1) -> SearchResult:
+        """One search from ``start``, with ``caution``'s checks where given and ``scale``
+        times the budget."""
+        config = self.config
+        return search(predictor, start, self.spec.actions, age, config.horizon,
+                      config.queue_bound * scale, config.max_states * scale, self.loss_steps(),
+                      caution.allows if caution is not None else None, orders, self._previous,
+                      caution.contact if caution is not None and config.wary_experiments
+                      else None)
+
+    def _worth_following(self, found: SearchResult) -> bool:
+        """Whether a search found a gain, or something worth finding out."""
+        return found.achieve is not None or (
+            found.curious is not None and found.curious.score < self.config.curiosity_ceiling)
 
     def _deeper(self, found: SearchResult, predictor: Predictor, start: Prediction,
                 age: Callable[[Prediction], int], caution: Optional[Caution],
@@ -562,15 +570,8 @@ class NaceAgent:
         if self._deep_failed is not None and self._deep_failed[0] == rules and \
                 self._steps - self._deep_failed[1] < config.deep_wait:
             return found
-        deep = search(predictor, start, self.spec.actions, age, config.horizon,
-                      config.queue_bound * config.deep_factor,
-                      config.max_states * config.deep_factor, self.loss_steps(),
-                      caution.allows if caution is not None else None, orders,
-                      self._previous,
-                      caution.contact if caution is not None and config.wary_experiments
-                      else None)
-        if deep.achieve is not None or (
-                deep.curious is not None and deep.curious.score < config.curiosity_ceiling):
+        deep = self._plans(predictor, start, age, caution, orders, config.deep_factor)
+        if self._worth_following(deep):
             self._deep_failed = None
             return deep
         self._deep_failed = (rules, self._steps)

@@ -200,7 +200,7 @@ class Hypothesizer:
         knowledge.forget_refuted(self.config.forget_below)
 
     def _same_destination(self, rule: Rule, agent_glyph: Optional[str],
-                          step: Optional[StepChanges] = None) -> list[Rule]:
+                          step: StepChanges) -> list[Rule]:
         """For a payoff that came from where the agent stood after its move, next to an object
         (a pong ball caught), the same rule for every other action that ends the move on that
         same cell: standing still beside the ball, stepping down or up in front of it.
@@ -218,11 +218,10 @@ class Hypothesizer:
         if len(at) != 1 or len(other) != 1 or other[0][:2] != (0, 0):
             return []
         moved = DIRECTION.get(rule.action, (0, 0))
-        if self.config.blocked_destinations and step is not None and \
-                step.agent_after == step.agent_before and \
-                (at[0][0] + moved[0], at[0][1] + moved[1]) != (0, 0):
-            moved = (0, 0)  # it stayed where it was, and not for bumping into the object
         end = (at[0][0] + moved[0], at[0][1] + moved[1])
+        if self.config.blocked_destinations and end != (0, 0) and \
+                step.agent_after == step.agent_before:
+            end = at[0]  # it stayed where it was, and not for bumping into the object
         variants = []
         for action in self.actions:
             way = DIRECTION.get(action, (0, 0))
