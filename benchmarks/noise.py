@@ -17,9 +17,10 @@ extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps
 episode reward of the second half), its worst run, and the wall time of the evaluation.
 
 ``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
-noise (explaining slips, by prediction and by how the agent moved, learning a slip that gains
-as the action it went as, rival evidence, doubt under noise, learning the agent's cell from
-its own line only), so that a fixed threshold is all it has, as in the paper; the rows
+noise (explaining slips, by prediction, by how the agent moved, by a step that went nowhere
+and by a move off its line, learning a slip that gains as the action it went as, rival
+evidence, doubt under noise and what a move that went its own way vouches for, learning the
+agent's cell from its own line only), so that a fixed threshold is all it has, as in the paper; the rows
 ``agent`` are the agent as it is.
 
 ``--reference`` adds, for every level, a row ``ref``: the all-knowing reference (``nace
@@ -48,8 +49,9 @@ from levels import setting  # the --set parser of the level table
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
           "sokoban-puzzle", "cup-on-table", "food-with-cat"]
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
-NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "slips_as_done", "rival_evidence",
-                    "doubt_under_noise", "own_line_only")
+NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "slips_as_done", "still_slips",
+                    "off_line_slips", "rival_evidence", "doubt_under_noise", "vouched_moves",
+                    "own_line_only")
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 

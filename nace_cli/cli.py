@@ -164,6 +164,9 @@ _OPTIONS: dict[str, object] = {
         AgentConfig.fluke_odds, min=0.0, max=1.0,
         help="With --doubt-under-noise: how unlikely it must be that all of a rule's "
              "confirmations were slips.")),
+    "vouched_moves": (
+        "With --doubt-under-noise: rely at once on a rule made or confirmed on a step that "
+        "moved the agent the way its action is named after."),
     "slips_by_moves": (
         "With --explain-slips, once a slip is seen: a step that moved the agent as another "
         "action usually does is a slip too."),

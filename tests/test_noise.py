@@ -300,3 +300,22 @@ def test_a_step_into_the_wall_instead_of_a_certain_move_is_a_slip(still):
     assert slipped[18] == ("up" if still else None)
     [move] = [rule for rule in agent.knowledge.rules if moves_down(rule)]
     assert agent.knowledge.rules[move].negative == (0 if still else 1)
+
+
+@pytest.mark.parametrize("vouched", [True, False])
+def test_a_move_that_went_its_own_way_is_relied_on_at_once_under_noise(vouched):
+    """The first step slips (asked right, the agent goes left), so the world is known to slip
+    and a rule needs more than one confirmation to be relied on. The agent then moves up once.
+    That move went the way 'up' is named after, so no slip made it: with ``vouched_moves`` the
+    rules it made foresee the next move up for certain; without, they are still in doubt."""
+    env = Slipping(field(), "right", "left", {1})
+    agent = NaceAgent(env.spec, AgentConfig(vouched_moves=vouched), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    stepper.step("right")
+    assert agent.slipped == "left" and agent.confirmations_needed() > 1
+    stepper.step("up")
+    assert agent.slipped is None
+    predictor, start = agent.model()
+    ahead = predictor.predict(start.cells, start.anchors, start.inventory, "up")
+    assert ahead is not None
+    assert (ahead.certainty == 1.0) is vouched

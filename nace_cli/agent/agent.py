@@ -77,6 +77,9 @@ class NaceAgent:
         self._checked = self._slips = 0
         """Steps whose outcome was compared with the other actions' predictions, and those of
         them that went as another action would have made them go: the slips seen."""
+        self._vouched: set[Rule] = set()
+        """With ``vouched_moves``: rules made or confirmed on a step that moved the agent the
+        way its action is named after, which no slip can have brought about."""
         self._foreseen: list[tuple[int, int]] = []
         self._expected_grid: Optional[np.ndarray] = None
         self._observed = 0
@@ -201,9 +204,18 @@ class NaceAgent:
         self._track_focus(step)
         if lesson is not None:
             learned, applied = lesson
+            relied_before = {rule: self.knowledge.relied.get(rule, 0)
+                             for rule in applied.values()} if applied else {}
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor())
+            if self.config.vouched_moves and learning and way is not None and shift == way:
+                done = self.knowledge.last_step
+                self._vouched.update(done.made, done.confirmed)
+                if applied:
+                    self._vouched.update(
+                        rule for rule in applied.values()
+                        if self.knowledge.relied.get(rule, 0) > relied_before.get(rule, 0))
         else:
             self.knowledge.last_step = StepLearning()
         self.last_step = step
@@ -378,9 +390,10 @@ class NaceAgent:
         needed = self.confirmations_needed()
         if needed <= 1:
             return None
-        evidence, relied = self.knowledge.rules, self.knowledge.relied
+        evidence, relied, vouched = self.knowledge.rules, self.knowledge.relied, self._vouched
         return {rule: expectation for rule, expectation in rules
-                if max(evidence[rule].positive, 1 + relied.get(rule, 0)) < needed} or None
+                if rule not in vouched
+                and max(evidence[rule].positive, 1 + relied.get(rule, 0)) < needed} or None
 
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""

@@ -115,6 +115,13 @@ class AgentConfig:
     then what it foresees is unsure, so the agent goes and checks it."""
     fluke_odds: float = 0.05
     """See ``doubt_under_noise``."""
+    vouched_moves: bool = True
+    """With ``doubt_under_noise``: a rule made or confirmed on a step that moved the agent one
+    cell the way its action is named after is relied on from then on, as in a world that
+    never slips. That step was the action asked for: a slip to another move would have taken
+    the agent another way (``off_line_slips`` tells those apart from the first step), and a
+    slip to the same move is that move. Only steps that moved no such way (a push against
+    the wall, a pick-up) can be slips that look like the action asked for."""
     slips_by_moves: bool = True
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times
@@ -201,6 +208,7 @@ PAPER_SETTINGS = {
     "still_slips": False,
     "rival_evidence": False,
     "doubt_under_noise": False,
+    "vouched_moves": False,
     "own_line_only": False,
     "off_line_slips": False,
     "blocked_destinations": False,

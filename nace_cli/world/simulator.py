@@ -124,6 +124,10 @@ class GridWorld:
     def __init__(self, level: Level, slippery: Optional[float] = None) -> None:
         self.level = level
         self.slippery = level.slippery if slippery is None else slippery
+        self.carried_out: Optional[str] = None
+        """The action the last step carried out: the one asked for, or the random one a slip
+        put in its place. For a harness that checks what an agent made of its slips
+        (``benchmarks/slip_audit.py``); no agent sees it."""
         items: dict[str, None] = {}
         for name in level.object_names():
             for item in TYPES_BY_NAME[name].items:
@@ -173,6 +177,7 @@ class GridWorld:
         board.outcome = Outcome()
         if self.slippery and self.rng.random() < self.slippery:
             action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
+        self.carried_out = action
         self._move_agent(DIRECTIONS[action])
         movers = [] if not self._moves_itself else [
             (r, c, name) for r, row in enumerate(board.cells) for c, name in enumerate(row)
