@@ -319,3 +319,24 @@ def test_a_move_that_went_its_own_way_is_relied_on_at_once_under_noise(vouched):
     ahead = predictor.predict(start.cells, start.anchors, start.inventory, "up")
     assert ahead is not None
     assert (ahead.certainty == 1.0) is vouched
+
+
+@pytest.mark.parametrize("wayless", [True, False])
+def test_a_stay_that_moved_the_agent_as_up_does_is_a_slip(wayless):
+    """A world with up, down and stay, seen to slip on the first step (up went down). Stay
+    then keeps the agent in place three times, and the fourth time moves it up, as up does:
+    with ``wayless_slips`` that is a slip, and nothing says that staying moves the agent;
+    without, staying moving the agent up is learned."""
+    level = OPEN_FIELD.replace("name: field\n", "name: field\nactions: up down stay\n")
+    inner = Slipping(GridWorld(parse_level(level)), "up", "down", {1})
+    env = Slipping(inner, "stay", "up", {6})
+    agent = NaceAgent(env.spec, AgentConfig(wayless_slips=wayless), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    for action in ("up", "up", "stay", "stay", "stay"):
+        stepper.step(action)
+    assert agent._slips == 1
+    stepper.step("stay")
+    assert agent.slipped == ("up" if wayless else None)
+    moves_on_stay = [rule for rule in agent.knowledge.rules
+                     if rule.action == "stay" and rule.result == "x"]
+    assert bool(moves_on_stay) is not wayless

@@ -171,6 +171,15 @@ class NaceAgent:
                 off_line = True
                 self._checked += decided_with is None or expected is None
                 self._slips += 1
+        if self.slipped is None and expected is None and action not in DIRECTION and \
+                self.config.explain_slips and self.config.slips_by_moves and \
+                self.config.wayless_slips and action is not None:
+            # no rule foresaw what an action named after no way would do: whether it went as
+            # a move is a matter of how it has moved the agent before
+            self.slipped = self._moved_as_another(action, shift)
+            if self.slipped is not None:
+                self._checked += 1
+                self._slips += 1
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         # nor from a step the time ran out on: the world may have cut the action short (a
@@ -301,11 +310,15 @@ class NaceAgent:
         """Once the world has been seen to slip: the action whose usual move the agent made,
         where that move is not what the chosen action does most of the times it moves the
         agent. It finds the slips no rule foresaw, because the agent knows too little of
-        where it went (with a key in hand, say, where each move is learned again)."""
+        where it went (with a key in hand, say, where each move is learned again). With
+        ``wayless_slips``, for an action named after no way (pong's stay) the times it left
+        the agent where it was count too: it is not a move that is often blocked."""
         if self._slips == 0:
             return None
         made = self._all_moves[action]
-        if shift == (0, 0) or 2 * made[shift] > sum(n for s, n in made.items() if s != (0, 0)):
+        wayless = self.config.wayless_slips and action not in DIRECTION
+        if shift == (0, 0) or 2 * made[shift] > sum(n for s, n in made.items()
+                                                    if wayless or s != (0, 0)):
             return None
         for other in self.spec.actions:
             usual = self._moves.get(other)

@@ -126,6 +126,12 @@ class AgentConfig:
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times
     it moves the agent, is a slip too, even where no rule foresaw where it went."""
+    wayless_slips: bool = True
+    """With ``slips_by_moves``: for an action named after no way (pong's stay), the times it
+    left the agent where it was count against a move it made as another action usually
+    does. A move blocked by a wall most of the times it was tried is still a move; an action
+    that has kept the agent in place fifty times and now moves it as "up" does was a slip.
+    Otherwise its first such move is all it has ever done when it moved, and is learned."""
     slips_as_done: bool = True
     """With ``explain_slips``: a slip that changed the values (a gain, a loss, something
     picked up) is learned from as a step of the action it went as (the world did that
@@ -204,6 +210,7 @@ PAPER_SETTINGS = {
     "skip_cut_short": False,
     "explain_slips": False,
     "slips_by_moves": False,
+    "wayless_slips": False,
     "slips_as_done": False,
     "still_slips": False,
     "rival_evidence": False,
