@@ -51,7 +51,7 @@ LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-
 ENVIRONMENTS = ["MiniGrid-Empty-16x16-v0", "MiniGrid-DoorKey-8x8-v0"]
 NOISE_MECHANISMS = ("explain_slips", "slips_by_moves", "wayless_slips", "slips_as_done",
                     "still_slips", "off_line_slips", "rival_evidence", "doubt_under_noise",
-                    "vouched_moves", "own_line_only")
+                    "vouched_moves", "wary_of_slips", "own_line_only")
 """What the agent does about noise; ``--fixed`` turns it off."""
 
 

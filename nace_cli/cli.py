@@ -170,6 +170,9 @@ _OPTIONS: dict[str, object] = {
     "slips_by_moves": (
         "With --explain-slips, once a slip is seen: a step that moved the agent as another "
         "action usually does is a slip too."),
+    "wary_of_slips": (
+        "Once slips are seen: of plans equally short, take the one passing the fewest losses "
+        "a slip could bring about."),
     "wayless_slips": (
         "With --slips-by-moves: an action named after no way (stay) that kept the agent in "
         "place counts that against a move it made."),

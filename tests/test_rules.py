@@ -929,3 +929,31 @@ def test_an_action_done_facing_a_way_turns_with_the_rule():
     # dropped to the right of the agent: the agent stands left of the cell
     assert set(all_turns(put)[2].conditions) == {(0, 0, " "), (0, -1, "x")}
     assert put.on_axis()
+
+
+def test_of_equally_short_plans_a_wary_search_keeps_away_from_what_a_slip_could_cost():
+    """Two six-step ways to the food: along the fences at the bottom, or along the top. The
+    plain search takes the first it finds, along the fences; a wary one (a world that slips)
+    takes the one where no slip could walk the agent into a fence."""
+    text = """
+        ooooooo
+        o    fo
+        o     o
+        ox    o
+        o zzz o
+        ooooooo
+        """
+    belief = belief_of(text)
+    predictor, start = predictor_for(belief, FENCED)
+    beside_fences = []
+    for wary in (False, True):
+        found = search(predictor, start, MOVES4, lambda state: 0, horizon=100,
+                       queue_bound=2000, max_states=20000, wary=wary)
+        assert len(found.achieve.actions) == 6
+        states = replay(predictor, start, found.achieve.actions)
+        assert states[-1].reward == 1 and min(s.reward for s in states) == 0
+        beside_fences.append(sum(
+            rows_of(belief, state)[4][col] == "z"
+            for state in states[:-1] for col in range(7)
+            if rows_of(belief, state)[3][col] == "x"))
+    assert beside_fences[0] > 0 and beside_fences[1] == 0

@@ -577,7 +577,7 @@ class NaceAgent:
                       config.queue_bound * scale, config.max_states * scale, self.loss_steps(),
                       caution.allows if caution is not None else None, orders, self._previous,
                       caution.contact if caution is not None and config.wary_experiments
-                      else None)
+                      else None, config.wary_of_slips and self._slips > 0)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""

@@ -126,6 +126,10 @@ class AgentConfig:
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times
     it moves the agent, is a slip too, even where no rule foresaw where it went."""
+    wary_of_slips: bool = True
+    """Once slips have been seen: of plans equally short, take the one that passes the fewest
+    foreseen losses a slip could bring about (the steps beside an electric fence), into every
+    state the search reaches and to the gain. Noise-free nothing changes."""
     wayless_slips: bool = True
     """With ``slips_by_moves``: for an action named after no way (pong's stay), the times it
     left the agent where it was count against a move it made as another action usually
@@ -211,6 +215,7 @@ PAPER_SETTINGS = {
     "explain_slips": False,
     "slips_by_moves": False,
     "wayless_slips": False,
+    "wary_of_slips": False,
     "slips_as_done": False,
     "still_slips": False,
     "rival_evidence": False,

@@ -8,7 +8,8 @@ at most ``queue_bound`` states wait in the queue at any time, and at most ``max_
 visited in all. Steps into a foreseen loss are left out, unless a loss is given a price in
 steps (``loss_steps``): then a plan to a gain through certain losses replaces the shortest one
 when its steps and its price together come to fewer steps (a search of its own, with a budget
-of its own).
+of its own). In a world that slips (``wary``), of plans equally short the search keeps the one
+that passes the fewest losses one other action away.
 """
 
 from __future__ import annotations
@@ -46,8 +47,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None,
            orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
            first: Optional[str] = None,
-           contact: Optional[Callable[[Prediction, str], tuple[int, bool]]] = None
-           ) -> SearchResult:
+           contact: Optional[Callable[[Prediction, str], tuple[int, bool]]] = None,
+           wary: bool = False) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -58,19 +59,24 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     steps come first in those orders. ``contact(state, action)``, where given, says of the
     unsure last step of a curious plan which cell it walks into and whether walking into it
     that way is risky; where the curious plan found is risky, the first plan found into the
-    same cell that is not takes its place."""
+    same cell that is not takes its place.
+
+    ``wary``: of plans equally short, the search keeps the one that passes the fewest
+    foreseen losses one other action away (in a world that slips, each is a loss a slip
+    could bring about: a step beside an electric fence), into every state it reaches and to
+    the gain it finds, and the first such plan of those equally safe."""
     collecting = gc.isenabled()
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first, contact)
+                       loss_steps, allows, orders, first, contact, wary)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, contact) -> SearchResult:
+            allows, orders, first, contact, wary) -> SearchResult:
     result = SearchResult()
     safe: dict[int, Plan] = {}  # the first curious plan into each cell that is not risky
     into, risky_into = None, False  # the cell the curious plan walks into, and whether risky
@@ -82,12 +88,32 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     unknown: dict = {}  # what is looked up where nothing is remembered (never written to)
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
     explore_score = None
+    explore_key = None
+    # with ``wary``: for each state waiting in the queue, its depth, the losses one slip away
+    # that the best plan into it passes, and that plan; and the safest gain found so far
+    waiting: dict[tuple, list] = {start.key: [0, 0.0, ()]}
+    achieve_risk = 0.0
     while queue and len(seen) < max_states:
         state, path = popleft()
+        risk = 0.0
+        if wary:
+            if result.achieve is not None and len(path) >= len(result.achieve.actions):
+                break  # no plan from here is as short as the gain found
+            _, risk, path = waiting.pop(state.key)
         if len(path) >= horizon:
             continue
         cells, anchors, inventory = state.cells, state.anchors, state.inventory
         known = predictor.row(cells, anchors, inventory) if remember else unknown
+        if wary:  # the losses one slip from here away: every action's prediction first
+            if not remember:
+                known = {action: predict(cells, anchors, inventory, action)
+                         for action in actions}
+            for action in actions:
+                predicted = known.get(action, MISSING)
+                if predicted is MISSING:
+                    predicted = known[action] = predict(cells, anchors, inventory, action)
+                if predicted is not None and predicted.avoided:
+                    risk -= predicted.reward
         for action in actions if orders is None else orders[path[-1] if path else first]:
             predicted = known.get(action, MISSING)
             if predicted is MISSING:
@@ -99,12 +125,14 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     met_loss = met_loss or predicted.certainty >= 1.0
                     continue
                 if predicted.desired:
+                    if wary and result.achieve is not None and risk >= achieve_risk:
+                        continue
                     result.achieve = Plan(path + (action,), predicted, predicted.reward)
-                    if met_loss and loss_steps > 0.0:
-                        result.achieve = shortcut(predictor, start, actions, result.achieve,
-                                                  loss_steps, queue_bound, max_states)
-                    result.states = len(seen)
-                    return result
+                    achieve_risk = risk
+                    if wary and risk > 0.0:
+                        continue  # an as short and safer one may follow
+                    return _achieved(result, predictor, start, actions, met_loss, loss_steps,
+                                     queue_bound, max_states, len(seen))
                 # unsure: a curious plan, whose uncertainty sits at its last step
                 plan_actions = path + (action,)
                 if contact is not None:
@@ -118,6 +146,15 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 continue
             key = predicted.key
             if key in seen:
+                if wary:
+                    entry = waiting.get(key)
+                    if entry is not None and entry[0] == len(path) + 1 and risk < entry[1] \
+                            and (allows is None or allows(state, predicted, action)):
+                        # as short a way in, and safer: the state goes on from this one
+                        entry[1], entry[2] = risk, path + (action,)
+                        if key == explore_key:
+                            result.explore = Plan(entry[2], result.explore.final,
+                                                  explore_score)
                 continue
             seen.add(key)
             if allows is not None and not allows(state, predicted, action):
@@ -127,14 +164,32 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             if explore_score is None or gained > explore_score:
                 result.explore = Plan(plan_actions, predicted, gained)
                 explore_score = gained
+                explore_key = key
             if len(queue) < queue_bound:
                 push((predicted, plan_actions))
+                if wary:
+                    waiting[key] = [len(plan_actions), risk, plan_actions]
             else:
                 result.cut = True
+    if result.achieve is not None:  # found by a wary search
+        return _achieved(result, predictor, start, actions, met_loss, loss_steps, queue_bound,
+                         max_states, len(seen))
     if risky_into and into in safe:
         result.curious = safe[into]  # the same experiment, made where it loses nothing
     result.states = len(seen)
     result.cut = result.cut or bool(queue)
+    return result
+
+
+def _achieved(result: SearchResult, predictor: Predictor, start: Prediction,
+              actions: tuple[str, ...], met_loss: bool, loss_steps: float, queue_bound: int,
+              max_states: int, states: int) -> SearchResult:
+    """The search's result once it has found the shortest plan to a gain: that plan, or
+    one through certain losses that is cheaper (:func:`shortcut`)."""
+    if met_loss and loss_steps > 0.0:
+        result.achieve = shortcut(predictor, start, actions, result.achieve, loss_steps,
+                                  queue_bound, max_states)
+    result.states = states
     return result
 
 
