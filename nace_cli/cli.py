@@ -136,6 +136,9 @@ _OPTIONS: dict[str, object] = {
     "world_curiosity": "Also plan toward uncertain changes the agent does not cause.",
     "encounter_curiosity": (
         "Be curious about the world's changes where the agent stands in their way."),
+    "encounters_in_the_way": (
+        "With --encounter-curiosity: unsure where the agent stands in an object's way even "
+        "when another of its rules foresees its cell emptying."),
     "stale_after_gain": "After a gain, explore the nearest cell not seen since, not the stalest.",
     "agent_persists": "A step toward an unseen cell that foresees the agent nowhere is unsure.",
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",

@@ -42,13 +42,14 @@ def seen(belief: Belief, text: str, agent: tuple[int, int], action=None, expecte
 
 def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: str,
                         world_curiosity: bool = False, encounter_curiosity: bool = False,
-                        doubtful: Optional[dict[Rule, float]] = None
-                        ) -> tuple[Predictor, Prediction]:
+                        doubtful: Optional[dict[Rule, float]] = None,
+                        in_the_way: bool = False) -> tuple[Predictor, Prediction]:
     codes = belief.codebook.codes
     focus_codes = [codes[g] for g in focus if g in codes]
     predictor = Predictor(rules, codes, belief.padded_width, focus_codes, where=belief.flat,
                           self_code=codes["x"], world_curiosity=world_curiosity,
-                          encounter_curiosity=encounter_curiosity, doubtful=doubtful)
+                          encounter_curiosity=encounter_curiosity, doubtful=doubtful,
+                          encounters_in_the_way=in_the_way)
     anchors = tuple(belief.flat((int(r), int(c)))
                     for r, c in np.argwhere(np.isin(belief.inner, focus_codes)))
     return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
@@ -255,6 +256,26 @@ def test_the_agent_is_unsure_of_a_ball_about_to_roll_into_it():
     first = predictor.predict(start.cells, start.anchors, (), "stay")
     second = predictor.predict(first.cells, first.anchors, (), "stay")
     assert second is None or second.certainty == 1.0
+
+
+@pytest.mark.parametrize("in_the_way", [True, False])
+def test_a_ball_sure_to_leave_its_cell_is_unsure_to_arrive_where_the_agent_stands(in_the_way):
+    """The rule that the ball's cell empties reads the floor behind the ball, so it holds in
+    full with the agent in the ball's way; the rule that brings the ball into the next cell
+    fails there only for the agent. With ``encounters_in_the_way`` waiting there is unsure,
+    something to find out (the first catch of pong); without, the ball is foreseen to vanish,
+    for certain."""
+    leaves_floor_behind = [(rule("stay", {(0, 0): "c", (1, 0): " "}, " "), 0.9),
+                           (rule("stay", {(0, 0): " ", (1, 0): "c"}, "c"), 0.9)]
+    belief = pong_belief("""
+        oooooo
+        oxc  o
+        oooooo""", (1, 1))
+    predictor, start = predictor_and_start(belief, leaves_floor_behind, "xc",
+                                           encounter_curiosity=True, in_the_way=in_the_way)
+    state = predictor.predict(start.cells, start.anchors, (), "stay")
+    assert state is not None
+    assert (state.certainty < 1.0) is in_the_way
 
 
 def test_a_rule_failing_beside_the_agent_too_is_no_encounter():

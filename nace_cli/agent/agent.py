@@ -381,7 +381,8 @@ class NaceAgent:
                                     encounter_curiosity=config.encounter_curiosity,
                                     made_of=made_of, doubtful=doubtful,
                                     agent_persists=config.agent_persists,
-                                    compiled_parts=self._compiled[1])
+                                    compiled_parts=self._compiled[1],
+                                    encounters_in_the_way=config.encounters_in_the_way)
         return self._predictor
 
     def confirmations_needed(self) -> int:

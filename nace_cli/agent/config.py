@@ -43,6 +43,11 @@ class AgentConfig:
     encounter_curiosity: bool = True
     """Be unsure of how the world's own changes go where the agent stands in their way (a
     ball about to fly into it): the agent can bring that about, so it can find out."""
+    encounters_in_the_way: bool = True
+    """With ``encounter_curiosity``: unsure where the agent stands in an object's way even
+    when another of the object's rules foresees its own cell emptying for certain (a rule
+    that reads the floor behind the ball): where the ball goes is what is not known. Only a
+    cell the agent itself stands on counts; a rule of the agent's own for that cell wins it."""
     stale_after_gain: bool = True
     """After a gain, every cell not seen since counts as stale as the stalest (whatever the
     gain used up may have reappeared in any of them), so exploring goes to the nearest of them
@@ -198,6 +203,7 @@ class AgentConfig:
 PAPER_SETTINGS = {
     "world_curiosity": True,  # the paper's agent is curious about every change it foresees
     "encounter_curiosity": False,
+    "encounters_in_the_way": False,
     "stale_after_gain": False,
     "shared_turns": False,
     "agent_persists": False,

@@ -199,7 +199,8 @@ class Predictor:
                  made_of: Optional[tuple] = None,
                  doubtful: Optional[dict[Rule, float]] = None,
                  agent_persists: bool = False,
-                 compiled_parts: Optional[dict] = None) -> None:
+                 compiled_parts: Optional[dict] = None,
+                 encounters_in_the_way: bool = False) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
@@ -238,6 +239,9 @@ class Predictor:
         """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
         would have put it into a cell not seen yet, is no more certain than that rule."""
         self.encounter_code = self_code if encounter_curiosity else None
+        self.in_the_way = encounters_in_the_way and encounter_curiosity
+        """With ``encounters_in_the_way``: an encounter counts even where another rule
+        anchored on the same object matches in full (the ball's cell empties for certain)."""
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
         self.cache: dict = {}
@@ -349,7 +353,7 @@ class Predictor:
             found = cache.get(key)
             if found is None:
                 found = cache[key] = _score_around(cells, q, group, encounter_code,
-                                                   self.persistent_code)
+                                                   self.persistent_code, self.in_the_way)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim, arrival = found
@@ -422,7 +426,7 @@ class Predictor:
 
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None,
-                  persistent_code: Optional[int] = None) -> tuple:
+                  persistent_code: Optional[int] = None, in_the_way: bool = False) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
     rule, say))`` for the best rule of each cell they predict, and the best of them that
     foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
@@ -430,7 +434,10 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     group counts toward the certainty, or in an encounter, where the rule fails to match only
     where ``encounter_code`` (the agent) stands: it would hold but for the agent. Third, where
     ``persistent_code`` (the agent) is at ``q``: the best score of a rule that puts it into
-    another cell and fails only on cells not seen yet (None: no such rule)."""
+    another cell and fails only on cells not seen yet (None: no such rule). With
+    ``in_the_way``, an encounter is kept below the best score too: a ball's cell emptying for
+    certain does not make certain where it goes, when the rule that brings it into the next
+    cell fails only for the agent standing there."""
     best: dict[int, tuple] = {}
     arrival = None  # the best score of a rule that puts the agent into another cell
     agent = persistent_code if persistent_code is not None and \
@@ -439,7 +446,8 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         cell = q - anchor
         if compiled.where is not None and compiled.where != cell:
             continue
-        if compiled.own is not None and cells[cell] != compiled.own:
+        if compiled.own is not None and cells[cell] != compiled.own and not (
+                in_the_way and cells[cell] == encounter_code):
             continue
         matched = 0
         far = 0
@@ -464,9 +472,12 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
               default=max(rank[0] for rank, _ in best.values()))
     entries = []
     for relative, (rank, compiled) in best.items():
-        if rank[0] < top:  # only a rule that keeps its cell as it is can be above it
-            continue
         cell = q + relative
+        if rank[0] < top:  # only a rule that keeps its cell as it is can be above it
+            if not (in_the_way and cells[cell] == encounter_code and all(
+                    cells[cell + delta] in (code, encounter_code)
+                    for delta, code in compiled.conditions)):
+                continue
         encounter = encounter_code is not None and rank[0] < 1.0 and all(
             cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
         if rank[0] < 1.0 and not group.counts and any(
