@@ -239,11 +239,11 @@ class Predictor:
         """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
         would have put it into a cell not seen yet, is no more certain than that rule."""
         self.encounter_code = self_code if encounter_curiosity else None
+        """With encounter curiosity: a rule not about the agent still counts toward the
+        certainty where the agent stands on one of the cells it reads."""
         self.in_the_way = encounters_in_the_way and encounter_curiosity
         """With ``encounters_in_the_way``: an encounter counts even where another rule
         anchored on the same object matches in full (the ball's cell empties for certain)."""
-        """With encounter curiosity: a rule not about the agent still counts toward the
-        certainty where the agent stands on one of the cells it reads."""
         self.cache: dict = {}
         self.memo: dict[tuple, dict[str, Optional[Prediction]]] = {}
         self.remember = False
@@ -424,6 +424,13 @@ class Predictor:
         return False
 
 
+def _in_the_way(cells: bytes, cell: int, compiled: CompiledRule, agent: int) -> bool:
+    """Whether the agent stands on the rule's own cell and the rule fails only where it
+    stands: it would bring its object into the agent's cell but for the agent."""
+    return cells[cell] == agent and all(cells[cell + delta] in (code, agent)
+                                        for delta, code in compiled.conditions)
+
+
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None,
                   persistent_code: Optional[int] = None, in_the_way: bool = False) -> tuple:
@@ -447,7 +454,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         if compiled.where is not None and compiled.where != cell:
             continue
         if compiled.own is not None and cells[cell] != compiled.own and not (
-                in_the_way and cells[cell] == encounter_code):
+                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
             continue
         matched = 0
         far = 0
@@ -473,11 +480,9 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     entries = []
     for relative, (rank, compiled) in best.items():
         cell = q + relative
-        if rank[0] < top:  # only a rule that keeps its cell as it is can be above it
-            if not (in_the_way and cells[cell] == encounter_code and all(
-                    cells[cell + delta] in (code, encounter_code)
-                    for delta, code in compiled.conditions)):
-                continue
+        if rank[0] < top and not (  # only a rule that keeps its cell can be above it ...
+                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
+            continue  # ... but for one that the agent alone keeps from bringing the object in
         encounter = encounter_code is not None and rank[0] < 1.0 and all(
             cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
         if rank[0] < 1.0 and not group.counts and any(
