@@ -106,8 +106,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
         known = predictor.row(cells, anchors, inventory) if remember else unknown
         if wary:  # the losses one slip from here away: every action's prediction first
             if not remember:
-                known = {action: predict(cells, anchors, inventory, action)
-                         for action in actions}
+                known = {}
             for action in actions:
                 predicted = known.get(action, MISSING)
                 if predicted is MISSING:
