@@ -171,9 +171,9 @@ class NaceAgent:
                 off_line = True
                 self._checked += decided_with is None or expected is None
                 self._slips += 1
-        if self.slipped is None and expected is None and action not in DIRECTION and \
-                self.config.explain_slips and self.config.slips_by_moves and \
-                self.config.wayless_slips and action is not None:
+        if action is not None and way is None and expected is None and self.slipped is None \
+                and self.config.explain_slips and self.config.slips_by_moves \
+                and self.config.wayless_slips:
             # no rule foresaw what an action named after no way would do: whether it went as
             # a move is a matter of how it has moved the agent before
             self.slipped = self._moved_as_another(action, shift)
