@@ -17,11 +17,12 @@ extra): ``nace eval``'s figure over ``--runs`` runs of ``--timesteps`` timesteps
 episode reward of the second half), its worst run, and the wall time of the evaluation.
 
 ``--fixed`` adds, for every threshold, a row ``fixed``: the agent without what it does about
-noise (explaining slips, by prediction, by how the agent moved, by a step that went nowhere
-and by a move off its line, learning a slip that gains as the action it went as, rival
-evidence, doubt under noise and what a move that went its own way vouches for, learning the
-agent's cell from its own line only), so that a fixed threshold is all it has, as in the paper; the rows
-``agent`` are the agent as it is.
+noise (``NOISE_MECHANISMS``: explaining slips, by prediction, by how the agent moved, by a
+step that went nowhere, by a move off its line and by a stay that moved; learning a slip that
+gains as the action it went as; rival evidence; doubt under noise and what a move that went
+its own way vouches for; plans wary of slips; learning the agent's cell from its own line
+only), so that a fixed threshold is all it has, as in the paper; the rows ``agent`` are the
+agent as it is.
 
 ``--reference`` adds, for every level, a row ``ref``: the all-knowing reference (``nace
 oracle``) under the same noise, with the same seeds. Its share of its own noise-free score is
