@@ -164,21 +164,18 @@ class NaceAgent:
             self._checked += 1
             self._slips += self.slipped is not None
         off_line = False
-        if self.config.explain_slips and self.config.off_line_slips and \
-                self.slipped is None and action is not None:
-            self.slipped = self._moved_off_line(action, shift)
+        if self.slipped is None and action is not None and self.config.explain_slips:
+            # slips known by the agent's move alone, where no prediction told them
+            if self.config.off_line_slips:
+                self.slipped = self._moved_off_line(action, shift)
+                off_line = self.slipped is not None
+            if self.slipped is None and way is None and expected is None and \
+                    self.config.slips_by_moves and self.config.wayless_slips:
+                # no rule foresaw what an action named after no way would do: whether it
+                # went as a move is a matter of how it has moved the agent before
+                self.slipped = self._moved_as_another(action, shift)
             if self.slipped is not None:
-                off_line = True
                 self._checked += decided_with is None or expected is None
-                self._slips += 1
-        if action is not None and way is None and expected is None and self.slipped is None \
-                and self.config.explain_slips and self.config.slips_by_moves \
-                and self.config.wayless_slips:
-            # no rule foresaw what an action named after no way would do: whether it went as
-            # a move is a matter of how it has moved the agent before
-            self.slipped = self._moved_as_another(action, shift)
-            if self.slipped is not None:
-                self._checked += 1
                 self._slips += 1
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
@@ -213,18 +210,12 @@ class NaceAgent:
         self._track_focus(step)
         if lesson is not None:
             learned, applied = lesson
-            relied_before = {rule: self.knowledge.relied.get(rule, 0)
-                             for rule in applied.values()} if applied else {}
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor())
             if self.config.vouched_moves and learning and way is not None and shift == way:
                 done = self.knowledge.last_step
-                self._vouched.update(done.made, done.confirmed)
-                if applied:
-                    self._vouched.update(
-                        rule for rule in applied.values()
-                        if self.knowledge.relied.get(rule, 0) > relied_before.get(rule, 0))
+                self._vouched.update(done.made, done.confirmed, done.relied)
         else:
             self.knowledge.last_step = StepLearning()
         self.last_step = step

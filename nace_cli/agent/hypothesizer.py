@@ -66,7 +66,8 @@ class Focus:
 
 @dataclass
 class StepLearning:
-    """What one step did to the rules, for people watching; it plays no part in learning."""
+    """What one step did to the rules, for people watching; it plays no part in weighing
+    rules (the agent reads which rules a step bore out, for ``vouched_moves``)."""
 
     made: list[Rule] = field(default_factory=list)
     """Rules made from this step's observation (or observed again after being forgotten)."""
@@ -76,6 +77,8 @@ class StepLearning:
     contradicted: set[Rule] = field(default_factory=set)
     forgotten: list[Rule] = field(default_factory=list)
     """Rules dropped this step because the evidence turned against them."""
+    relied: set[Rule] = field(default_factory=set)
+    """Rules the agent's own prediction used that came true at their cell (``relied``)."""
 
     @property
     def changed(self) -> set[Rule]:
@@ -288,6 +291,7 @@ class Hypothesizer:
                     int(after[PAD + cell[0], PAD + cell[1]]) == codebook.codes.get(rule.result) \
                     and rule.reward == step.reward and rule.inventory_after == step.inventory_after:
                 relied[rule] = relied.get(rule, 0) + 1
+                knowledge.last_step.relied.add(rule)
 
     @staticmethod
     def _matches(rule: Rule, grid: np.ndarray, attended: np.ndarray,
