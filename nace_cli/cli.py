@@ -147,6 +147,9 @@ _OPTIONS: dict[str, object] = {
         "Never move an object for good out of curiosity (a ball against a wall)."),
     "wary_experiments": (
         "Make a first contact (a box's first push) from a side where it could be undone."),
+    "wary_pushes": (
+        "With --wary-experiments: push an object a new way only where it could be pushed "
+        "back."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
     "keep_unchanged_plans": (
         "Follow the last plan without a new search while its rules and the world are as it "

@@ -240,7 +240,69 @@ oooooooo
     assert risky((3, 5), "right", (3, 6))  # beyond it a cell not seen yet, inside the map
     # walls are never seen to change, but the map's edge has nothing beyond them
     assert not risky((1, 4), "up", (3, 2))
-    pushed, _ = scripted(level, "ldd")  # the first push: balls are known to move now
+    # the first push: balls are known to move now, so a contact is no first one (and with
+    # ``wary_pushes`` off, no experiment at all)
+    pushed, _ = scripted(level, "ldd", wary_pushes=False)
     caution = pushed.caution(pushed.model()[0])
     assert caution.contact(predicted(pushed, (2, 2), (3, 2)), "down") == \
         (pushed.belief.flat((3, 2)), False)
+
+
+SOKOBAN_SECOND_BOX = """name: the second box beside the bottom row
+episode-length: 300
+ends-when-gone: box
+map:
+oooooooooooo
+o      o   o
+o      #=  o
+o  oo      o
+o xo   # = o
+o          o
+oooooooooooo
+"""
+
+
+def test_a_box_seen_to_change_is_not_first_pushed_a_new_way_into_a_dead_end():
+    """The first box the agent walks into goes onto its target: the box has changed, so no
+    contact with a box is a first contact any more, yet no push of one has been seen. Pushing
+    the second down into the bottom row loses it; a wary agent pushes it another way first,
+    and learns that boxes move before it ever needs to push one down."""
+    def score(wary: bool) -> int:
+        world = GridWorld(parse_level(SOKOBAN_SECOND_BOX))
+        agent = NaceAgent(world.spec, AgentConfig(wary_pushes=wary), seed=1)
+        stepper = AgentRun(world, agent, seed=1)
+        stepper.run(300)
+        return stepper.finish().score
+    assert score(True) >= 20
+    assert score(False) <= 1
+
+
+def test_an_unsure_push_of_what_has_changed_is_an_experiment_on_its_kind():
+    level = """map:
+oooooooooo
+o        o
+o x   0  o
+o        o
+o     0  o
+o        o
+oooooooooo
+"""
+    # walk right into the upper ball: it moves on, so balls are seen to change
+    agent, _ = scripted(level, "rrrr")
+    predictor, _ = agent.model()
+    caution = agent.caution(predictor)
+    ball = agent.codebook.codes["0"]
+
+    def contact(at, action, balls):
+        return caution.contact(predicted(agent, at, *balls), action)
+
+
+    # the lower ball pushed down lands in the bottom row: nothing can push it back up
+    assert contact((3, 6), "down", [(4, 6)]) == ((ball, "down"), True)
+    # pushed up from below it lands with floor past it: it could be pushed back
+    assert contact((5, 6), "up", [(4, 6)]) == ((ball, "up"), False)
+    # a wall is never seen to change: walking into it is no experiment on a kind
+    assert contact((1, 1), "up", [(4, 6)]) == (agent.belief.flat((0, 1)), False)
+    agent, _ = scripted(level, "rrrr", wary_pushes=False)
+    caution = agent.caution(agent.model()[0])
+    assert contact((3, 6), "down", [(4, 6)]) == (agent.belief.flat((4, 6)), False)

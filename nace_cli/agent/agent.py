@@ -106,6 +106,10 @@ class NaceAgent:
         self._met: set[int] = set()
         """Values the agent has walked into, or seen change whatever changed them (a ball it
         pushed, a cat): a first contact with them is news no more (``wary_experiments``)."""
+        self._changing: set[int] = set()
+        """Values seen to change, whatever changed them (a box pushed, a ball rolling): an
+        unsure step into one is an experiment on what the step does to its kind, and may
+        lose it for good (``wary_pushes``)."""
         self._compiled: tuple[tuple, dict] = ((), {})
         """What the predictors worked out for each rule, and the agent's code and the map's
         width it holds for (``Predictor.compiled_parts``)."""
@@ -339,7 +343,9 @@ class NaceAgent:
         self.focus.update(belief.inner, step.changed, self.codebook, belief.agent)
         if step.changed.any():
             inner = step.before[PAD:PAD + belief.height, PAD:PAD + belief.width]
-            self._met.update(np.unique(inner[step.changed]).tolist())
+            changing = np.unique(inner[step.changed]).tolist()
+            self._met.update(changing)
+            self._changing.update(changing)
 
     # --- planning and acting --------------------------------------------------------------
     def predictor(self) -> Predictor:
@@ -569,7 +575,8 @@ class NaceAgent:
                       config.queue_bound * scale, config.max_states * scale, self.loss_steps(),
                       caution.allows if caution is not None else None, orders, self._previous,
                       caution.contact if caution is not None and config.wary_experiments
-                      else None, config.wary_of_slips and self._slips > 0)
+                      else None, config.wary_of_slips and self._slips > 0,
+                      config.curiosity_ceiling if config.wary_pushes else None)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""
@@ -623,7 +630,7 @@ class NaceAgent:
         if kept is None or kept[0] is not predictor or kept[1] != basis:
             kept = self._verdicts = (predictor, basis, {})
         return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside,
-                       kept[2])
+                       kept[2], self._changing if self.config.wary_pushes else ())
 
     def _floor(self) -> Optional[int]:
         """The code of what the agent most often leaves behind where it stood; None before

@@ -47,7 +47,8 @@ class Caution:
     def __init__(self, predictor: Predictor, moves: dict[str, tuple[int, int]],
                  stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
                  inside: Optional[bytes] = None,
-                 verdicts: Optional[dict[tuple, bool]] = None) -> None:
+                 verdicts: Optional[dict[tuple, bool]] = None,
+                 changing: Iterable[int] = ()) -> None:
         """``verdicts``, where given, are those of an earlier caution with the same predictor,
         moves, cells to stand on and floor (:meth:`verdict_basis`): kept, they spare it
         the checks the searches of earlier steps made."""
@@ -67,6 +68,9 @@ class Caution:
         """Values the agent has never walked into nor stood on, and never seen to change:
         what a first push would be the first news of (a box; not a ball that rolls by
         itself, nor a wall once bumped into)."""
+        self.changing = frozenset(changing) - self.not_objects
+        """Values seen to change (a box pushed, a ball rolling): with ``wary_pushes``, an
+        unsure step into one is an experiment that may push it where it is lost."""
         self.inside = inside
         """Which flat cells lie inside the map (1) rather than in its padding (0); none
         given: all of them."""
@@ -122,15 +126,20 @@ class Caution:
                 return False
         return True
 
-    def contact(self, before: Prediction, action: str) -> tuple[int, bool]:
-        """The cell the unsure step ``action`` from ``before`` walks the agent into, and
-        whether that is risky: what stands there is ``untouched``, and were it pushed on a
-        cell it might not be pushed straight back, since the cell beyond it is floor or not
-        seen yet (inside the map: a wall on the map's edge has nothing beyond it) and the one
-        past that is nothing the agent can stand on (a wall, or a cell not seen yet) nor
-        another of its kind. What the step does is not known, so caution cannot ask the
-        rules whether it can be undone; it can only make the same contact from another
-        side. (-1, False) for an action that moves the agent no known way."""
+    def contact(self, before: Prediction, action: str) -> tuple[object, bool]:
+        """What the unsure step ``action`` from ``before`` is an experiment on, and whether it
+        is risky: were what stands in the cell it walks into pushed on a cell, it might not be
+        pushed straight back, since the cell beyond it is floor or not seen yet (inside the
+        map: a wall on the map's edge has nothing beyond it) and the one past that is nothing
+        the agent can stand on (a wall, or a cell not seen yet) nor another of its kind.
+        What the step does is not known, so caution cannot ask the rules whether it can be
+        undone; it can only make the same experiment elsewhere.
+
+        Walking into something ``untouched`` is a first contact, an experiment on that cell:
+        made from another side, it is the same. Walking into something seen to change
+        (``changing``) is an experiment on what this action does to its kind: made at another
+        of them, or where this one has been moved to first, it is the same. (-1, False) for an action that
+        moves the agent no known way, and for anything else walked into."""
         step = self.steps.get(action)
         if step is None:  # not seen to move yet: the way its name says (``EnvSpec.actions``)
             way = DIRECTION.get(action)
@@ -143,14 +152,17 @@ class Caution:
             if cells[at] == me:
                 into = at + step
                 code = cells[into]
-                if code not in self.untouched:
+                experiment: object = into
+                if code in self.changing:
+                    experiment = (code, action)
+                elif code not in self.untouched:
                     return into, False
                 beyond = into + step
                 room = cells[beyond] == self.floor or (
                     cells[beyond] == UNKNOWN and (self.inside is None or self.inside[beyond]))
                 past = cells[beyond + step]
                 # another of the same kind past it would move as it does, were it pushed
-                return into, room and past not in self.stand_on and past != code
+                return experiment, room and past not in self.stand_on and past != code
         return -1, False
 
     def _undoable(self, state: Prediction, origin: int, target: int) -> bool:

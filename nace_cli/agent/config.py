@@ -79,6 +79,11 @@ class AgentConfig:
     met yet which, were it pushed on, might not be pushed straight back (the cell past it a
     wall, or not seen yet), make the same contact from a side where it could be: the first
     push of a box is an experiment too."""
+    wary_pushes: bool = True
+    """With ``wary_experiments``: the same for an object the agent has pushed before, where
+    the experiment pushes it a way that might leave it where no push brings it back (a box
+    first pushed down, into the row along the bottom wall): the same action into the same
+    kind of object, where a push the other way could follow, takes its place."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
@@ -212,6 +217,7 @@ PAPER_SETTINGS = {
     "paid_shortcuts": False,
     "cautious_experiments": False,
     "wary_experiments": False,
+    "wary_pushes": False,
     "behind_blockers": False,
     "keep_unchanged_plans": False,
     "learn_no_change": False,

@@ -47,8 +47,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            allows: Optional[Callable[[Prediction, Prediction, str], bool]] = None,
            orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
            first: Optional[str] = None,
-           contact: Optional[Callable[[Prediction, str], tuple[int, bool]]] = None,
-           wary: bool = False) -> SearchResult:
+           contact: Optional[Callable[[Prediction, str], tuple[object, bool]]] = None,
+           wary: bool = False, shun_risky: Optional[float] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -57,9 +57,12 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     ``orders``, where given, is the order to try the actions in after each action (after
     ``first`` at the start): of plans equally short, the search finds first the one whose
     steps come first in those orders. ``contact(state, action)``, where given, says of the
-    unsure last step of a curious plan which cell it walks into and whether walking into it
-    that way is risky; where the curious plan found is risky, the first plan found into the
-    same cell that is not takes its place.
+    unsure last step of a curious plan what it is an experiment on (the cell it walks into,
+    say) and whether making it there is risky; where the curious plan found is risky, the
+    first plan found of the same experiment that is not takes its place. With
+    ``shun_risky`` as well, where there is none, the most curious of the plans that are not
+    risky takes its place, if it is less certain than ``shun_risky``: a risky experiment is
+    made only where no other is left.
 
     ``wary``: of plans equally short, the search keeps the one that passes the fewest
     foreseen losses one other action away (in a world that slips, each is a loss a slip
@@ -69,17 +72,18 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first, contact, wary)
+                       loss_steps, allows, orders, first, contact, wary, shun_risky)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, contact, wary) -> SearchResult:
+            allows, orders, first, contact, wary, shun_risky) -> SearchResult:
     result = SearchResult()
-    safe: dict[int, Plan] = {}  # the first curious plan into each cell that is not risky
-    into, risky_into = None, False  # the cell the curious plan walks into, and whether risky
+    safe: dict[object, Plan] = {}  # the first curious plan of each experiment not risky
+    into, risky_into = None, False  # the curious plan's experiment, and whether it is risky
+    calm: Optional[Plan] = None  # with ``shun_risky``: the most curious plan not risky
     seen = {start.key}
     queue = deque([(start, ())])
     popleft, push = queue.popleft, queue.append
@@ -138,6 +142,9 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     cell, risky = contact(state, action)
                     if not risky and cell not in safe:
                         safe[cell] = Plan(plan_actions, predicted, predicted.certainty)
+                    if not risky and shun_risky is not None and (
+                            predicted.certainty < (shun_risky if calm is None else calm.score)):
+                        calm = Plan(plan_actions, predicted, predicted.certainty)
                 if result.curious is None or predicted.certainty < result.curious.score:
                     result.curious = Plan(plan_actions, predicted, predicted.certainty)
                     if contact is not None:
@@ -173,8 +180,11 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     if result.achieve is not None:  # found by a wary search
         return _achieved(result, predictor, start, actions, met_loss, loss_steps, queue_bound,
                          max_states, len(seen))
-    if risky_into and into in safe:
-        result.curious = safe[into]  # the same experiment, made where it loses nothing
+    if risky_into:
+        if into in safe:
+            result.curious = safe[into]  # the same experiment, made where it loses nothing
+        elif calm is not None:
+            result.curious = calm  # another experiment, one that loses nothing
     result.states = len(seen)
     result.cut = result.cut or bool(queue)
     return result
