@@ -124,7 +124,9 @@ _OPTIONS: dict[str, object] = {
                                      help="Most predicted states one search visits.")),
     "deep_searches": (
         "Search again with --deep-factor times the budget before exploring, where the search "
-        "ran out of it with nothing found (slow where the world moves by itself)."),
+        "ran out of it with nothing found, where the world does not move by itself."),
+    "deep_in_moving_worlds": (
+        "With --deep-searches: search deeper also where the world moves by itself (a cat)."),
     "deep_factor": (int, typer.Option(AgentConfig.deep_factor, min=1,
                                       help="With --deep-searches: how many times the budget.")),
     "deep_wait": (int, typer.Option(

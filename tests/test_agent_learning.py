@@ -160,6 +160,24 @@ def test_a_cup_across_a_wide_room_is_brought_to_the_table_by_a_deeper_search(dee
     assert (result.objectives == 0) is not deep
 
 
+@pytest.mark.parametrize("moving", [False, True])
+def test_no_deeper_search_is_made_where_the_world_moves_by_itself(moving):
+    """With the cat walking, a search's states go to the cat's moves, and a deeper search
+    costs what eight do for nothing the agent could choose: none is made, unless asked for.
+    A small budget makes the searches run out of it often."""
+    env = GridWorld(resolve_level("food-with-cat"))
+    config = AgentConfig(max_states=300, deep_in_moving_worlds=moving)
+    agent = NaceAgent(env.spec, config, seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    deepest, moved = 0, 0
+    for _ in range(80):
+        report = stepper.step()
+        deepest = max(deepest, report.decision.states)
+        moved += agent.model()[0].world_moves
+    assert moved > 40  # the agent foresees the cat walk for most of the run
+    assert (deepest > config.max_states + len(env.spec.actions)) is moving
+
+
 def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():
     # measured (300 steps, seed 2): 46 points with paid shortcuts, 4 fences crossed; 34 points
     # without, 1 fence crossed (the one curiosity tried)

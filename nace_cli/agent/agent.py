@@ -589,8 +589,12 @@ class NaceAgent:
         """With ``deep_searches``: where the search ran out of budget with nothing to gain and
         nothing to find out, the same search with ``deep_factor`` times the budget (a cup to
         bring across a wide room takes more states than a room's width). One that finds
-        nothing either is not made again until the rules change, or ``deep_wait`` steps on."""
+        nothing either is not made again until the rules change, or ``deep_wait`` steps on.
+        Unless ``deep_in_moving_worlds``, none is made where the rules foresee the world
+        change by itself (``Predictor.world_moves``)."""
         config = self.config
+        if predictor.world_moves and not config.deep_in_moving_worlds:
+            return found  # more states would go to the world's moves, not the agent's
         rules = predictor.signature[0]
         if self._deep_failed is not None and self._deep_failed[0] == rules and \
                 self._steps - self._deep_failed[1] < config.deep_wait:

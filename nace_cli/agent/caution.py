@@ -15,7 +15,10 @@ The first push of a box is such an experiment: before it, no rule says that boxe
 so none can say whether a push could be undone. With ``wary_experiments``, where the
 experiment chosen walks into something not met yet, with room beyond it and nothing the
 agent can stand on past that, the planner makes the same contact from another side where
-there is one (:meth:`Caution.contact`).
+there is one (:meth:`Caution.contact`). With ``wary_pushes``, a push of something already
+seen to change (a box that went onto its target, never seen pushed) is such an experiment
+too, on what that action does to its kind; and where no way of making a risky experiment
+loses nothing, another experiment is made first.
 
 Everything it uses is learned: which cells the agent can stand on (values it has stepped
 onto), what it leaves behind when it moves (the floor), how far each action moves it, and what
@@ -138,8 +141,8 @@ class Caution:
         Walking into something ``untouched`` is a first contact, an experiment on that cell:
         made from another side, it is the same. Walking into something seen to change
         (``changing``) is an experiment on what this action does to its kind: made at another
-        of them, or where this one has been moved to first, it is the same. (-1, False) for an action that
-        moves the agent no known way, and for anything else walked into."""
+        of them, or where this one has been moved to first, it is the same. (-1, False) for
+        an action that moves the agent no known way, and for anything else walked into."""
         step = self.steps.get(action)
         if step is None:  # not seen to move yet: the way its name says (``EnvSpec.actions``)
             way = DIRECTION.get(action)

@@ -17,13 +17,17 @@ class AgentConfig:
     """Most predicted states waiting in the search's queue at any time."""
     max_states: int = 8000
     """Most distinct predicted states one search visits in all."""
-    deep_searches: bool = False
+    deep_searches: bool = True
     """Where the search ran out of budget with nothing to gain and nothing to find out, search
     again with ``deep_factor`` times the budget, before exploring: a cup to bring across a
     wide room, a swap at a time, takes more states than ``max_states``. A deeper search that
     finds nothing either is not made again until the rules change, or ``deep_wait`` steps
-    on. Off by default: where the world moves by itself (a cat) every state is new and
-    costly, and one deeper search can take most of a minute (docs/agent.md)."""
+    on. None is made where the world moves by itself (``deep_in_moving_worlds``)."""
+    deep_in_moving_worlds: bool = False
+    """With ``deep_searches``: search deeper even where the agent's rules foresee the world
+    change by itself (a cat walking). There every state of a search is new, and the states
+    go to the world's moves, not to the agent's choices: a deeper search there seldom finds
+    anything, and can take most of a minute."""
     deep_factor: int = 8
     """See ``deep_searches``."""
     deep_wait: int = 20

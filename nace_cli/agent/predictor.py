@@ -210,11 +210,16 @@ class Predictor:
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
+        self.world_moves = False
+        """Whether some rule foresees the world change a cell by itself: a rule not about the
+        agent that does more than keep a cell as it is (a cat walking, a ball rolling)."""
         for order, (rule, expectation) in enumerate(rules):
             compiled = self._compile(rule, order, expectation, codes, where, doubtful,
                                      compiled_parts)
             if compiled is None:
                 continue
+            if not compiled.about_self and not compiled.inert:
+                self.world_moves = True
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             about_self = compiled.about_self
             for delta, code in compiled.conditions:
