@@ -153,6 +153,11 @@ _OPTIONS: dict[str, object] = {
         "With --wary-experiments: push an object a new way only where it could be pushed "
         "back."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
+    "known_say_more": (
+        "Make no correction where a rule known from before says more and was only left out."),
+    "kin_behind_blockers": (
+        "With --behind-blockers: also where that is another of its kind (a box behind a box), "
+        "unless the map is mostly made of it."),
     "keep_unchanged_plans": (
         "Follow the last plan without a new search while its rules and the world are as it "
         "foresaw."),

@@ -34,6 +34,15 @@ def scripted(level_text: str, actions: str, **settings) -> tuple[NaceAgent, Agen
     return agent, stepper
 
 
+def score_of(level_text: str, steps: int = 300, **settings) -> int:
+    """The score of a run of the agent, seed 1, on the level."""
+    world = GridWorld(parse_level(level_text))
+    agent = NaceAgent(world.spec, AgentConfig(**settings), seed=1)
+    stepper = AgentRun(world, agent, seed=1)
+    stepper.run(steps)
+    return stepper.finish().score
+
+
 def test_a_ball_pushed_against_a_wall_first_does_not_teach_that_balls_never_move():
     level = """map:
 oooooooooooooo
@@ -207,14 +216,8 @@ def test_the_first_push_of_a_box_is_not_toward_a_wall_while_other_experiments_ar
     """Before it has pushed anything, the agent's rules cannot say whether a push can be
     undone. Pushed down into the bottom row (the wall below not yet seen), the box beside
     its target can never be pushed up onto it; a wary agent tries that experiment last."""
-    def score(wary: bool) -> int:
-        world = GridWorld(parse_level(SOKOBAN_ROOM))
-        agent = NaceAgent(world.spec, AgentConfig(wary_experiments=wary), seed=1)
-        stepper = AgentRun(world, agent, seed=1)
-        stepper.run(300)
-        return stepper.finish().score
-    assert score(True) >= 20
-    assert score(False) <= 1
+    assert score_of(SOKOBAN_ROOM, wary_experiments=True) >= 20
+    assert score_of(SOKOBAN_ROOM, wary_experiments=False) <= 1
 
 
 def test_an_untried_push_is_risky_toward_a_wall_but_not_toward_another_ball_or_the_edge():
@@ -267,14 +270,8 @@ def test_a_box_seen_to_change_is_not_first_pushed_a_new_way_into_a_dead_end():
     contact with a box is a first contact any more, yet no push of one has been seen. Pushing
     the second down into the bottom row loses it; a wary agent pushes it another way first,
     and learns that boxes move before it ever needs to push one down."""
-    def score(wary: bool) -> int:
-        world = GridWorld(parse_level(SOKOBAN_SECOND_BOX))
-        agent = NaceAgent(world.spec, AgentConfig(wary_pushes=wary), seed=1)
-        stepper = AgentRun(world, agent, seed=1)
-        stepper.run(300)
-        return stepper.finish().score
-    assert score(True) >= 20
-    assert score(False) <= 1
+    assert score_of(SOKOBAN_SECOND_BOX, wary_pushes=True) >= 20
+    assert score_of(SOKOBAN_SECOND_BOX, wary_pushes=False) <= 1
 
 
 def test_an_unsure_push_of_what_has_changed_is_an_experiment_on_its_kind():
@@ -306,3 +303,57 @@ oooooooooo
     agent, _ = scripted(level, "rrrr", wary_pushes=False)
     caution = agent.caution(agent.model()[0])
     assert contact((3, 6), "down", [(4, 6)]) == (agent.belief.flat((4, 6)), False)
+
+
+def test_a_box_stopped_by_a_box_behind_it_is_learned_with_that_box_but_a_wall_behind_a_wall_not():
+    level = """map:
+oooooooooooo
+o          o
+o x##   oo o
+o          o
+oooooooooooo
+"""
+    def right_rules(agent):
+        return [rule for rule in agent.knowledge.rules if rule.action == "right"]
+
+    for kin in (True, False):
+        # a step down and back teaches moving; then right into the box with a box behind it
+        agent, _ = scripted(level, "du" + "r", kin_behind_blockers=kin)
+        assert agent.belief.agent == (2, 2)  # it did not move: the second box held the first
+        boxes = [sum(glyph == "#" for _, _, glyph in rule.conditions)
+                 for rule in right_rules(agent) if ("x" in {g for _, _, g in rule.conditions})]
+        assert (max(boxes) == 2) is kin, (kin, right_rules(agent))
+    # walls are what the map is made of most: one behind another is nothing new
+    agent, _ = scripted(level, "du" + "d" + "rrrrr" + "u" + "r")
+    assert agent.belief.agent == (2, 7)
+    walls = [sum(glyph == "o" for _, _, glyph in rule.conditions)
+             for rule in right_rules(agent) if rule.conditions and
+             any(glyph == "o" and (dr, dc) == (0, 1) for dr, dc, glyph in rule.conditions)]
+    assert walls and max(walls) == 1
+
+
+def test_a_rule_left_out_at_random_is_not_overruled_by_a_correction_that_says_less():
+    """After a step that changes nothing, rules are left out of the next prediction at random.
+    Where the rule left out was the one that knew a box with a box behind it stays, the next
+    blocked push was foreseen by the move rule, wrongly, and its correction said "a box ahead:
+    the agent stays", which every box then matches in full. A rule that says more and was
+    only left out now keeps that correction from being made."""
+    level = """map:
+oooooooooooo
+o          o
+o x##      o
+o          o
+oooooooooooo
+"""
+    def says_less(seed: int, known: bool) -> bool:
+        world = GridWorld(parse_level(level))
+        agent = NaceAgent(world.spec, AgentConfig(known_say_more=known), seed=seed)
+        stepper = AgentRun(world, agent, seed=seed)
+        for action in ("down", "up", "right", "right", "right", "right"):
+            stepper.step(action)
+        return any(rule.action == "right" and rule.result == "x" and
+                   sorted(rule.conditions) == [(0, 0, "x"), (0, 1, "#")]
+                   for rule in agent.knowledge.rules)
+    seeds = range(1, 25)
+    assert any(says_less(seed, known=False) for seed in seeds)
+    assert not any(says_less(seed, known=True) for seed in seeds)

@@ -92,6 +92,15 @@ class AgentConfig:
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
     balls never move."""
+    kin_behind_blockers: bool = True
+    """With ``behind_blockers``: another of the same kind behind the object counts too (a box
+    behind a box stops a push as a wall does), unless the map is made of that more than of
+    anything else but the floor (a wall behind a wall says nothing new)."""
+    known_say_more: bool = True
+    """A correction (the shape of a rule that foresaw a cell wrongly, with what was there) is
+    not made where a rule known from before reads more, matches in full and foresaw the cell
+    right, but was left out of the step's prediction (at random, after a step that changed
+    nothing): the correction would generalise what that rule has already narrowed down."""
     keep_unchanged_plans: bool = True
     """Go on with the last plan without searching again while nothing it rested on has
     changed: the rules are the same, and the world is exactly as the plan foresaw."""
@@ -223,6 +232,8 @@ PAPER_SETTINGS = {
     "wary_experiments": False,
     "wary_pushes": False,
     "behind_blockers": False,
+    "kin_behind_blockers": False,
+    "known_say_more": False,
     "keep_unchanged_plans": False,
     "learn_no_change": False,
     "cheap_ties": False,

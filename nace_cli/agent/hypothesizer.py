@@ -194,7 +194,9 @@ class Hypothesizer:
                          if agent_glyph and rule.involves(agent_glyph)]
             made.extend(rules)
         if applied:
-            made.extend(self._corrections(step, codebook, applied, agent_glyph, made))
+            made.extend(self._corrections(step, codebook, applied, agent_glyph, made,
+                                          knowledge if self.config.known_say_more else None,
+                                          self.config.threshold))
         for _, rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
             if step.values_before != step.values_after:
@@ -349,13 +351,18 @@ class Hypothesizer:
                     # unless nothing stands there but the floor or another of the same (a
                     # wall behind a wall), or the object is one seen to change by itself (a
                     # cat in the way is in the way); a value never seen alone in the map,
-                    # whose changes are not counted, has not been seen to
+                    # whose changes are not counted, has not been seen to. With
+                    # ``kin_behind_blockers`` another of the same counts too (a box behind
+                    # a box), unless the map is made of it more than of anything else but
+                    # the floor (walls)
                     blocker, behind = line[1], line[2]
                     value = int(before[PAD + blocker[0], PAD + blocker[1]])
                     still = focus.members.get(codebook.glyph(value), 0) == 0
+                    kin = value if not self.config.kin_behind_blockers or \
+                        value == _commonest(before, floor) else UNKNOWN
                     if still and value != agent_code and _inside(behind, step) \
                             and int(before[PAD + behind[0], PAD + behind[1]]) not in (
-                                UNKNOWN, floor, value):
+                                UNKNOWN, floor, kin):
                         own.append(behind)
                 clusters.append(own)
                 placed.update(own)
@@ -494,11 +501,15 @@ class Hypothesizer:
 
     def _corrections(self, step: StepChanges, codebook: Codebook,
                      applied: dict[tuple[int, int], Rule], agent_glyph: Optional[str],
-                     made: list[tuple[tuple[int, int], Rule]]) -> list[tuple[tuple[int, int], Rule]]:
+                     made: list[tuple[tuple[int, int], Rule]],
+                     knowledge: Optional[Knowledge] = None,
+                     threshold: float = 0.5) -> list[tuple[tuple[int, int], Rule]]:
         """Where the rule used at a cell was wrong: the same shape with what was really there,
         unless a rule made from this step's changes already says more about that cell (a
         correction would otherwise generalise too far: pushing a ball is not just 'the agent
-        next to a ball')."""
+        next to a ball'). With ``knowledge``, also unless a rule known from before says more
+        and foresaw the cell right, matching there in full: it was only left out of this
+        step's prediction (after a step that changed nothing, rules are left out at random)."""
         shapes: dict[tuple[int, int], list[set]] = {}
         for cell, rule in made:
             shapes.setdefault(cell, []).append({(dr, dc) for dr, dc, _ in rule.conditions})
@@ -520,6 +531,10 @@ class Hypothesizer:
                 if agent_glyph is None or all(v != agent_glyph for _, _, v in conditions):
                     continue
                 result = int(step.after[PAD + cell[0], PAD + cell[1]])
+                if knowledge is not None and _known_more(knowledge, step, codebook, cell,
+                                                         offsets, codebook.glyph(result),
+                                                         threshold):
+                    continue
                 corrections.append((cell, self._rule(step, conditions, codebook.glyph(result),
                                                      cell, agent_glyph)))
         return corrections
@@ -557,6 +572,33 @@ class Hypothesizer:
                     if action != rule.action:
                         knowledge.add(rule.for_action(action), observed=False,
                                        rivals_count=self.rivals_count)
+
+
+def _known_more(knowledge: Knowledge, step: StepChanges, codebook: Codebook,
+                cell: tuple[int, int], offsets: set, result: str, threshold: float) -> bool:
+    """Whether a rule of the step's action, planned with (above ``threshold``), reads more
+    cells than ``offsets`` around ``cell``, matches there in full and foresees ``result``."""
+    before = step.before
+    for rule, evidence in knowledge.rules.items():
+        if rule.action != step.action or rule.inventory != step.inventory_before or \
+                rule.result != result or rule.where is not None or \
+                len(rule.conditions) <= len(offsets) or evidence.expectation <= threshold:
+            continue
+        if not offsets <= {(dr, dc) for dr, dc, _ in rule.conditions}:
+            continue
+        if all(int(before[PAD + cell[0] + dr, PAD + cell[1] + dc]) == codebook.codes.get(glyph)
+               for dr, dc, glyph in rule.conditions):
+            return True
+    return False
+
+
+def _commonest(grid: np.ndarray, floor: Optional[int]) -> int:
+    """The value most cells of ``grid`` hold, the floor and cells not seen aside: what the
+    map is made of (its walls); UNKNOWN where there is nothing else."""
+    values, counts = np.unique(grid, return_counts=True)
+    held = [(int(count), int(value)) for value, count in zip(values, counts)
+            if int(value) not in (UNKNOWN, floor)]
+    return max(held)[1] if held else UNKNOWN
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:
