@@ -84,10 +84,12 @@ class AgentConfig:
     wall, or not seen yet), make the same contact from a side where it could be: the first
     push of a box is an experiment too."""
     wary_pushes: bool = True
-    """With ``wary_experiments``: the same for an object the agent has pushed before, where
-    the experiment pushes it a way that might leave it where no push brings it back (a box
-    first pushed down, into the row along the bottom wall): the same action into the same
-    kind of object, where a push the other way could follow, takes its place."""
+    """With ``wary_experiments``: the same for something already seen to change (a box that
+    went onto its target, never seen pushed), where the experiment might push it where no
+    push brings it back (down into the row along the bottom wall): the same action into the
+    same kind of thing elsewhere, where a push back could follow, takes its place. Where no
+    such plan is found, the most curious experiment that is not risky does: a risky one is
+    made only when no other is left (for a first contact too)."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
