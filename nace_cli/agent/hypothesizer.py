@@ -358,11 +358,12 @@ class Hypothesizer:
                     blocker, behind = line[1], line[2]
                     value = int(before[PAD + blocker[0], PAD + blocker[1]])
                     still = focus.members.get(codebook.glyph(value), 0) == 0
-                    kin = value if not self.config.kin_behind_blockers or \
-                        value == _commonest(before, floor) else UNKNOWN
-                    if still and value != agent_code and _inside(behind, step) \
-                            and int(before[PAD + behind[0], PAD + behind[1]]) not in (
-                                UNKNOWN, floor, kin):
+                    stands = int(before[PAD + behind[0], PAD + behind[1]]) \
+                        if _inside(behind, step) else UNKNOWN
+                    same = stands == value and (not self.config.kin_behind_blockers
+                                                or value == _commonest(before, floor))
+                    if still and value != agent_code and stands not in (UNKNOWN, floor) \
+                            and not same:
                         own.append(behind)
                 clusters.append(own)
                 placed.update(own)

@@ -459,8 +459,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         if compiled.where is not None and compiled.where != cell:
             continue
         if compiled.own is not None and cells[cell] != compiled.own and not (
-                in_the_way and cells[cell] == encounter_code
-                and _in_the_way(cells, cell, compiled, encounter_code)):
+                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
             continue
         matched = 0
         far = 0
