@@ -8,7 +8,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from nace_cli.agent.caution import Caution
+from nace_cli.agent.caution import Caution, Verdicts
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledge, StepLearning
 from nace_cli.agent.observer import StepChanges, observe
@@ -113,7 +113,7 @@ class NaceAgent:
         self._compiled: tuple[tuple, dict] = ((), {})
         """What the predictors worked out for each rule, and the agent's code and the map's
         width it holds for (``Predictor.compiled_parts``)."""
-        self._verdicts: Optional[tuple[Predictor, tuple, dict]] = None
+        self._verdicts: Optional[tuple[Predictor, tuple, Verdicts]] = None
         """The predictor and basis of the last caution, with its verdicts, to share with the
         next caution of the same (:meth:`caution`)."""
         self._left_behind: Counter = Counter()
@@ -632,7 +632,7 @@ class NaceAgent:
         basis = Caution.verdict_basis(moves, self._stand_on, floor)
         kept = self._verdicts
         if kept is None or kept[0] is not predictor or kept[1] != basis:
-            kept = self._verdicts = (predictor, basis, {})
+            kept = self._verdicts = (predictor, basis, Verdicts())
         return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside,
                        kept[2], self._changing if self.config.wary_pushes else ())
 

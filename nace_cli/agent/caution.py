@@ -41,6 +41,21 @@ UNDO_POSITIONS = 24
 """Most cells of the object's way back one check looks at."""
 VERDICT_LIMIT = 200_000
 """Most verdicts kept to look up; past it, they start over."""
+PUSH_LIMIT = 2_000
+"""Most maps whose pushes are kept to look up; past it, they start over."""
+
+
+class Verdicts:
+    """What cautions of one predictor and one basis (:meth:`Caution.verdict_basis`) work
+    out and share: whether a move can be undone, by state, and where each push the undo
+    checks try takes the object, by the map it is tried on."""
+
+    def __init__(self) -> None:
+        self.undoable: dict[tuple, bool] = {}
+        self.pushes: dict[tuple, dict[tuple[int, str], int]] = {}
+        """For a map without the agent and the object (with the other objects' cells and
+        the inventory, and the object's value): for each cell the object is at and action
+        that pushes it from there, the cell the rules move it to for certain (-1: none)."""
 
 
 class Caution:
@@ -50,7 +65,7 @@ class Caution:
     def __init__(self, predictor: Predictor, moves: dict[str, tuple[int, int]],
                  stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
                  inside: Optional[bytes] = None,
-                 verdicts: Optional[dict[tuple, bool]] = None,
+                 verdicts: Optional[Verdicts] = None,
                  changing: Iterable[int] = ()) -> None:
         """``verdicts``, where given, are those of an earlier caution with the same predictor,
         moves, cells to stand on and floor (:meth:`verdict_basis`): kept, they spare it
@@ -77,7 +92,8 @@ class Caution:
         self.inside = inside
         """Which flat cells lie inside the map (1) rather than in its padding (0); none
         given: all of them."""
-        self.verdicts: dict[tuple, bool] = {} if verdicts is None else verdicts
+        self.memory = Verdicts() if verdicts is None else verdicts
+        self.verdicts = self.memory.undoable
         self.refused = 0
         """Steps refused so far: whether a search without caution could find more."""
 
@@ -184,30 +200,32 @@ class Caution:
         if verdict is not None:
             return verdict
         code = cells[target]
-        others = [a for a in anchors if a != target]
+        others = tuple(a for a in anchors if a != target)
         cells[target] = self.floor
         floor_map = bytes(cells)
+        # where each push takes the object depends only on the map it is tried on: every
+        # check on this map (another state of a search where only the agent and this object
+        # have moved) looks the pushes up
+        pushes_by_map = self.memory.pushes
+        pushes = pushes_by_map.get((floor_map, others, state.inventory, code))
+        if pushes is None:
+            if len(pushes_by_map) >= PUSH_LIMIT:
+                pushes_by_map.clear()
+            pushes = pushes_by_map[floor_map, others, state.inventory, code] = {}
         reached = {target}
         queue = deque([target])
         verdict = False
-        width = predictor.width
         while queue and not verdict and len(reached) < UNDO_POSITIONS:
             at = queue.popleft()
             for action, step in self.moves:
                 stand = at - step  # the agent steps into the object from here
                 if floor_map[stand] not in self.stand_on:
                     continue
-                there = bytearray(floor_map)
-                there[at], there[stand] = code, me
-                placed = tuple(a for a in others if a != stand) + (at, stand)
-                back = predictor.predict(bytes(there), placed, state.inventory, action,
-                                         keep=False)  # a made-up state: not worth keeping
-                if back is None or back.certainty < 1.0 or back.cells[at] == code:
-                    continue
-                # pushed on, or swapped back to where the agent stood (a cup)
-                to = next((at + d for d in (1, -1, width, -width)
-                           if back.cells[at + d] == code and there[at + d] != code), None)
+                to = pushes.get((at, action))
                 if to is None:
+                    to = pushes[at, action] = self._push(floor_map, others, state.inventory,
+                                                         code, at, stand, action)
+                if to < 0:
                     continue
                 if to == origin:
                     verdict = True
@@ -219,3 +237,20 @@ class Caution:
             self.verdicts.clear()
         self.verdicts[key] = verdict
         return verdict
+
+    def _push(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
+              code: int, at: int, stand: int, action: str) -> int:
+        """Where the rules foresee for certain that ``action`` from ``stand`` moves the object
+        ``code`` at ``at`` (pushed on, or swapped back to where the agent stood: a cup), on
+        ``floor_map`` otherwise; -1 where they foresee no such move."""
+        predictor = self.predictor
+        width = predictor.width
+        there = bytearray(floor_map)
+        there[at], there[stand] = code, predictor.self_code
+        placed = tuple(a for a in others if a != stand) + (at, stand)
+        back = predictor.predict(bytes(there), placed, inventory, action,
+                                 keep=False)  # a made-up state: not worth keeping
+        if back is None or back.certainty < 1.0 or back.cells[at] == code:
+            return -1
+        return next((at + d for d in (1, -1, width, -width)
+                     if back.cells[at + d] == code and there[at + d] != code), -1)
