@@ -152,6 +152,9 @@ _OPTIONS: dict[str, object] = {
     "wary_pushes": (
         "With --wary-experiments: push an object a new way only where it could be pushed "
         "back."),
+    "spare_other_gains": (
+        "With --cautious-experiments: make a gain that leaves another object with no gain in "
+        "reach only where there is no other."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
     "known_say_more": (
         "Make no correction where a rule known from before says more and was only left out."),

@@ -8,6 +8,7 @@ from nace_cli.agent.caution import Caution
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.predictor import Prediction
 from nace_cli.runner import AgentRun
+from nace_cli.world.generate import generate
 from nace_cli.world.level import parse_level
 from nace_cli.world.simulator import GridWorld
 
@@ -357,3 +358,16 @@ oooooooooooo
     seeds = range(1, 25)
     assert any(says_less(seed, known=False) for seed in seeds)
     assert not any(says_less(seed, known=True) for seed in seeds)
+
+
+def test_a_box_is_not_placed_on_the_one_target_another_box_can_still_reach():
+    """``nace generate sokoban --width 24 --height 12 --seed 6``: a box stands against the
+    right wall, where it can only be pushed up and down, and the one target in its column is
+    also the nearest target of another box. Placed there first, that box leaves the one by
+    the wall with no target for good, and the room is never cleared for a new layout; with
+    ``spare_other_gains`` the agent places another box first."""
+    level = generate("sokoban", 24, 12, 6)
+    spared = score_of(level)
+    greedy = score_of(level, spare_other_gains=False)
+    assert greedy <= 5  # five boxes of six, the sixth stranded
+    assert spared >= 10  # the room cleared, and the next one begun

@@ -576,7 +576,9 @@ class NaceAgent:
                       caution.allows if caution is not None else None, orders, self._previous,
                       caution.contact if caution is not None and config.wary_experiments
                       else None, config.wary_of_slips and self._slips > 0,
-                      config.curiosity_ceiling if config.wary_pushes else None)
+                      config.curiosity_ceiling if config.wary_pushes else None,
+                      caution.strands if caution is not None and config.spare_other_gains
+                      else None)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""
@@ -634,7 +636,8 @@ class NaceAgent:
         if kept is None or kept[0] is not predictor or kept[1] != basis:
             kept = self._verdicts = (predictor, basis, Verdicts())
         return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside,
-                       kept[2], self._changing if self.config.wary_pushes else ())
+                       kept[2], self._changing if self.config.wary_pushes else (),
+                       self._changing)
 
     def _floor(self) -> Optional[int]:
         """The code of what the agent most often leaves behind where it stood; None before

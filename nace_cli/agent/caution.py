@@ -39,6 +39,8 @@ from nace_cli.agent.state import UNKNOWN
 
 UNDO_POSITIONS = 24
 """Most cells of the object's way back one check looks at."""
+GAIN_POSITIONS = 64
+"""Most cells of an object's way to a gain one check looks at (:meth:`Caution.strands`)."""
 VERDICT_LIMIT = 200_000
 """Most verdicts kept to look up; past it, they start over."""
 PUSH_LIMIT = 2_000
@@ -52,10 +54,11 @@ class Verdicts:
 
     def __init__(self) -> None:
         self.undoable: dict[tuple, bool] = {}
-        self.pushes: dict[tuple, dict[tuple[int, str], int]] = {}
+        self.pushes: dict[tuple, dict[tuple[int, str], tuple[int, bool]]] = {}
         """For a map without the agent and the object (with the other objects' cells and
         the inventory, and the object's value): for each cell the object is at and action
-        that pushes it from there, the cell the rules move it to for certain (-1: none)."""
+        that pushes it from there, the cell the rules move it to for certain (-1: none), and
+        whether the push is a certain gain."""
 
 
 class Caution:
@@ -66,7 +69,7 @@ class Caution:
                  stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
                  inside: Optional[bytes] = None,
                  verdicts: Optional[Verdicts] = None,
-                 changing: Iterable[int] = ()) -> None:
+                 changing: Iterable[int] = (), seen_changing: Iterable[int] = ()) -> None:
         """``verdicts``, where given, are those of an earlier caution with the same predictor,
         moves, cells to stand on and floor (:meth:`verdict_basis`): kept, they spare it
         the checks the searches of earlier steps made."""
@@ -89,6 +92,9 @@ class Caution:
         self.changing = frozenset(changing) - self.not_objects
         """Values seen to change (a box pushed, a ball rolling): with ``wary_pushes``, an
         unsure step into one is an experiment that may push it where it is lost."""
+        self.seen_changing = frozenset(seen_changing) - self.not_objects
+        """Values seen to change, whatever ``changing`` holds: the kinds of object a gain
+        can leave with no gain in reach (:meth:`strands`)."""
         self.inside = inside
         """Which flat cells lie inside the map (1) rather than in its padding (0); none
         given: all of them."""
@@ -206,12 +212,7 @@ class Caution:
         # where each push takes the object depends only on the map it is tried on: every
         # check on this map (another state of a search where only the agent and this object
         # have moved) looks the pushes up
-        pushes_by_map = self.memory.pushes
-        pushes = pushes_by_map.get((floor_map, others, state.inventory, code))
-        if pushes is None:
-            if len(pushes_by_map) >= PUSH_LIMIT:
-                pushes_by_map.clear()
-            pushes = pushes_by_map[floor_map, others, state.inventory, code] = {}
+        pushes = self._pushes(floor_map, others, state.inventory, code)
         reached = {target}
         queue = deque([target])
         verdict = False
@@ -221,10 +222,12 @@ class Caution:
                 stand = at - step  # the agent steps into the object from here
                 if floor_map[stand] not in self.stand_on:
                     continue
-                to = pushes.get((at, action))
-                if to is None:
-                    to = pushes[at, action] = self._push(floor_map, others, state.inventory,
-                                                         code, at, stand, action)
+                known = pushes.get((at, action))
+                if known is None:
+                    known = pushes[at, action] = self._push(floor_map, others,
+                                                            state.inventory, code, at, stand,
+                                                            action)
+                to = known[0]
                 if to < 0:
                     continue
                 if to == origin:
@@ -238,11 +241,24 @@ class Caution:
         self.verdicts[key] = verdict
         return verdict
 
+    def _pushes(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
+                code: int) -> dict[tuple[int, str], tuple[int, bool]]:
+        """The pushes worked out so far for the object ``code`` on ``floor_map`` (see
+        :attr:`Verdicts.pushes`)."""
+        by_map = self.memory.pushes
+        pushes = by_map.get((floor_map, others, inventory, code))
+        if pushes is None:
+            if len(by_map) >= PUSH_LIMIT:
+                by_map.clear()
+            pushes = by_map[floor_map, others, inventory, code] = {}
+        return pushes
+
     def _push(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
-              code: int, at: int, stand: int, action: str) -> int:
+              code: int, at: int, stand: int, action: str) -> tuple[int, bool]:
         """Where the rules foresee for certain that ``action`` from ``stand`` moves the object
         ``code`` at ``at`` (pushed on, or swapped back to where the agent stood: a cup), on
-        ``floor_map`` otherwise; -1 where they foresee no such move."""
+        ``floor_map`` otherwise, -1 where they foresee no such move; and whether they foresee
+        a certain gain."""
         predictor = self.predictor
         width = predictor.width
         there = bytearray(floor_map)
@@ -250,7 +266,67 @@ class Caution:
         placed = tuple(a for a in others if a != stand) + (at, stand)
         back = predictor.predict(bytes(there), placed, inventory, action,
                                  keep=False)  # a made-up state: not worth keeping
-        if back is None or back.certainty < 1.0 or back.cells[at] == code:
-            return -1
+        if back is None:
+            return -1, False
+        if back.certainty < 1.0 or back.cells[at] == code:
+            return -1, back.desired
         return next((at + d for d in (1, -1, width, -width)
-                     if back.cells[at + d] == code and there[at + d] != code), -1)
+                     if back.cells[at + d] == code and there[at + d] != code), -1), \
+            back.desired
+
+    def strands(self, before: Prediction, after: Prediction) -> bool:
+        """Whether the gain from ``before`` to ``after`` leaves another object of the kind
+        it moves with no gain in reach that it had before: the step makes something new
+        (a box placed on its target), and some other object of that kind could be pushed
+        to a gain in ``before`` but not in ``after`` (:meth:`_gains`)."""
+        old, new = before.cells, after.cells
+        not_objects = self.not_objects
+        moved = {old[cell] for cell in after.changed
+                 if old[cell] not in not_objects and old[cell] in self.seen_changing}
+        if not moved or not any(new[cell] not in not_objects and new[cell] not in moved
+                                for cell in after.changed):
+            return False  # nothing moved that was seen to change, or nothing made
+        touched = set(after.changed)
+        for code in moved:
+            start = old.find(code)
+            while start >= 0:
+                if start not in touched and new[start] == code and \
+                        self._gains(before, start) and not self._gains(after, start):
+                    return True
+                start = old.find(code, start + 1)
+        return False
+
+    def _gains(self, state: Prediction, cell: int) -> bool:
+        """Whether moves the agent's rules foresee for certain, each the agent stepping into
+        the object at ``cell`` from a cell it could stand on, bring it to a push that is a
+        certain gain (within :data:`GAIN_POSITIONS` cells of its way)."""
+        me = self.predictor.self_code
+        cells = bytearray(state.cells)
+        for a in state.anchors:
+            if cells[a] == me:
+                cells[a] = self.floor
+        code = cells[cell]
+        others = tuple(a for a in state.anchors if state.cells[a] != me and a != cell)
+        cells[cell] = self.floor
+        floor_map = bytes(cells)
+        pushes = self._pushes(floor_map, others, state.inventory, code)
+        reached = {cell}
+        queue = deque([cell])
+        while queue and len(reached) < GAIN_POSITIONS:
+            at = queue.popleft()
+            for action, step in self.moves:
+                stand = at - step
+                if floor_map[stand] not in self.stand_on:
+                    continue
+                known = pushes.get((at, action))
+                if known is None:
+                    known = pushes[at, action] = self._push(floor_map, others,
+                                                            state.inventory, code, at, stand,
+                                                            action)
+                to, gain = known
+                if gain:
+                    return True
+                if to >= 0 and to not in reached:
+                    reached.add(to)
+                    queue.append(to)
+        return False

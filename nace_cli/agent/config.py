@@ -90,6 +90,11 @@ class AgentConfig:
     same kind of thing elsewhere, where a push back could follow, takes its place. Where no
     such plan is found, the most curious experiment that is not risky does: a risky one is
     made only when no other is left (for a first contact too)."""
+    spare_other_gains: bool = True
+    """With ``cautious_experiments``: a gain that leaves another object of the kind it moved
+    with no gain in reach, where it had one before, is planned only where the search finds
+    no other gain (a box pushed onto the one target that a box against the wall could still
+    reach)."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
@@ -233,6 +238,7 @@ PAPER_SETTINGS = {
     "cautious_experiments": False,
     "wary_experiments": False,
     "wary_pushes": False,
+    "spare_other_gains": False,
     "behind_blockers": False,
     "kin_behind_blockers": False,
     "known_say_more": False,

@@ -22,6 +22,10 @@ from typing import Callable, Optional
 from nace_cli.agent.predictor import MISSING, Prediction, Predictor
 
 
+STRAND_CHECKS = 8
+"""Most gains one search asks ``strands`` of; past them, it plans the first it found."""
+
+
 @dataclass
 class Plan:
     actions: tuple[str, ...]
@@ -48,7 +52,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            orders: Optional[dict[Optional[str], tuple[str, ...]]] = None,
            first: Optional[str] = None,
            contact: Optional[Callable[[Prediction, str], tuple[object, bool]]] = None,
-           wary: bool = False, shun_risky: Optional[float] = None) -> SearchResult:
+           wary: bool = False, shun_risky: Optional[float] = None,
+           strands: Optional[Callable[[Prediction, Prediction], bool]] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -62,7 +67,9 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     first plan found of the same experiment that is not takes its place. With
     ``shun_risky`` as well, where there is none, the most curious of the plans that are not
     risky takes its place, if it is less certain than ``shun_risky``: a risky experiment is
-    made only where no other is left.
+    made only where no other is left. ``strands(state, predicted)``, where given, is asked of
+    each gain found (of the first :data:`STRAND_CHECKS`): a gain it says leaves another
+    object with no gain in reach is planned only where the search finds no other.
 
     ``wary``: of plans equally short, the search keeps the one that passes the fewest
     foreseen losses one other action away (in a world that slips, each is a loss a slip
@@ -72,15 +79,17 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first, contact, wary, shun_risky)
+                       loss_steps, allows, orders, first, contact, wary, shun_risky, strands)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, contact, wary, shun_risky) -> SearchResult:
+            allows, orders, first, contact, wary, shun_risky, strands) -> SearchResult:
     result = SearchResult()
+    stranding: Optional[Plan] = None  # with ``strands``: the first gain that strands another
+    checks = 0  # gains ``strands`` has been asked of
     safe: dict[object, Plan] = {}  # the first curious plan of each experiment not risky
     into, risky_into = None, False  # the curious plan's experiment, and whether it is risky
     calm: Optional[Plan] = None  # with ``shun_risky``: the most curious plan not risky
@@ -130,6 +139,18 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 if predicted.desired:
                     if wary and result.achieve is not None and risk >= achieve_risk:
                         continue
+                    if strands is not None:
+                        if checks < STRAND_CHECKS:
+                            checks += 1
+                            if strands(state, predicted):
+                                if stranding is None:
+                                    stranding = Plan(path + (action,), predicted,
+                                                     predicted.reward)
+                                continue  # another gain may leave every other one in reach
+                        elif stranding is not None:  # asked enough: the first gain found
+                            result.achieve = stranding
+                            return _achieved(result, predictor, start, actions, met_loss,
+                                             loss_steps, queue_bound, max_states, len(seen))
                     result.achieve = Plan(path + (action,), predicted, predicted.reward)
                     achieve_risk = risk
                     if wary and risk > 0.0:
@@ -177,7 +198,9 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     waiting[key] = [len(plan_actions), risk, plan_actions]
             else:
                 result.cut = True
-    if result.achieve is not None:  # found by a wary search
+    if result.achieve is None and stranding is not None:
+        result.achieve = stranding  # no other gain found
+    if result.achieve is not None:  # found by a wary search, or one that strands
         return _achieved(result, predictor, start, actions, met_loss, loss_steps, queue_bound,
                          max_states, len(seen))
     if risky_into:
