@@ -31,7 +31,7 @@ not moves (a key spent in a door is gone, and so is the way to the other door).
 from __future__ import annotations
 
 from collections import deque
-from typing import Iterable, Optional
+from typing import Iterable, Iterator, Optional
 
 from nace_cli.agent.hypothesizer import DIRECTION
 from nace_cli.agent.predictor import Prediction, Predictor
@@ -194,29 +194,45 @@ class Caution:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into
         the object from a cell it could stand on, bring the object from ``target`` back to
         ``origin`` (round corners too, within :data:`UNDO_POSITIONS` cells)."""
-        predictor = self.predictor
-        me = predictor.self_code
-        cells = bytearray(state.cells)
-        anchors = [a for a in state.anchors if cells[a] != me]
-        for a in state.anchors:
-            if cells[a] == me:
-                cells[a] = self.floor  # where the agent stands now is beside the point
-        key = (bytes(cells), origin, target, state.inventory)
+        with_object, floor_map, others, code = self._bare(state, target)
+        key = (with_object, origin, target, state.inventory)
         verdict = self.verdicts.get(key)
         if verdict is not None:
             return verdict
-        code = cells[target]
-        others = tuple(a for a in anchors if a != target)
-        cells[target] = self.floor
-        floor_map = bytes(cells)
-        # where each push takes the object depends only on the map it is tried on: every
-        # check on this map (another state of a search where only the agent and this object
-        # have moved) looks the pushes up
-        pushes = self._pushes(floor_map, others, state.inventory, code)
-        reached = {target}
-        queue = deque([target])
-        verdict = False
-        while queue and not verdict and len(reached) < UNDO_POSITIONS:
+        verdict = any(to == origin for to, _ in self._ways(
+            floor_map, others, state.inventory, code, target, UNDO_POSITIONS))
+        if len(self.verdicts) >= VERDICT_LIMIT:
+            self.verdicts.clear()
+        self.verdicts[key] = verdict
+        return verdict
+
+    def _bare(self, state: Prediction, cell: int) -> tuple[bytes, bytes, tuple[int, ...], int]:
+        """The state's map without the agent (where it stands now is beside the point); the
+        same without the object at ``cell`` too; the cells of the other objects among the
+        state's focus cells; and the object's value."""
+        me = self.predictor.self_code
+        cells = bytearray(state.cells)
+        others = tuple(a for a in state.anchors if cells[a] != me and a != cell)
+        for a in state.anchors:
+            if cells[a] == me:
+                cells[a] = self.floor
+        with_object = bytes(cells)
+        code = cells[cell]
+        cells[cell] = self.floor
+        return with_object, bytes(cells), others, code
+
+    def _ways(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
+              code: int, cell: int, limit: int) -> Iterator[tuple[int, bool]]:
+        """Breadth first from ``cell``, the pushes the agent's rules foresee for the object
+        ``code`` on ``floor_map``, each the agent stepping into it from a cell it could stand
+        on, while fewer than ``limit`` cells are reached: each push's :meth:`_push`. Where
+        each push takes the object depends only on the map it is tried on, so every check on
+        one map (another state of a search where only the agent and this object have moved)
+        looks its pushes up."""
+        pushes = self._pushes(floor_map, others, inventory, code)
+        reached = {cell}
+        queue = deque([cell])
+        while queue and len(reached) < limit:
             at = queue.popleft()
             for action, step in self.moves:
                 stand = at - step  # the agent steps into the object from here
@@ -224,22 +240,13 @@ class Caution:
                     continue
                 known = pushes.get((at, action))
                 if known is None:
-                    known = pushes[at, action] = self._push(floor_map, others,
-                                                            state.inventory, code, at, stand,
-                                                            action)
+                    known = pushes[at, action] = self._push(floor_map, others, inventory,
+                                                            code, at, stand, action)
+                yield known
                 to = known[0]
-                if to < 0:
-                    continue
-                if to == origin:
-                    verdict = True
-                    break
-                if to not in reached:
+                if to >= 0 and to not in reached:
                     reached.add(to)
                     queue.append(to)
-        if len(self.verdicts) >= VERDICT_LIMIT:
-            self.verdicts.clear()
-        self.verdicts[key] = verdict
-        return verdict
 
     def _pushes(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
                 code: int) -> dict[tuple[int, str], tuple[int, bool]]:
@@ -300,33 +307,6 @@ class Caution:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into
         the object at ``cell`` from a cell it could stand on, bring it to a push that is a
         certain gain (within :data:`GAIN_POSITIONS` cells of its way)."""
-        me = self.predictor.self_code
-        cells = bytearray(state.cells)
-        for a in state.anchors:
-            if cells[a] == me:
-                cells[a] = self.floor
-        code = cells[cell]
-        others = tuple(a for a in state.anchors if state.cells[a] != me and a != cell)
-        cells[cell] = self.floor
-        floor_map = bytes(cells)
-        pushes = self._pushes(floor_map, others, state.inventory, code)
-        reached = {cell}
-        queue = deque([cell])
-        while queue and len(reached) < GAIN_POSITIONS:
-            at = queue.popleft()
-            for action, step in self.moves:
-                stand = at - step
-                if floor_map[stand] not in self.stand_on:
-                    continue
-                known = pushes.get((at, action))
-                if known is None:
-                    known = pushes[at, action] = self._push(floor_map, others,
-                                                            state.inventory, code, at, stand,
-                                                            action)
-                to, gain = known
-                if gain:
-                    return True
-                if to >= 0 and to not in reached:
-                    reached.add(to)
-                    queue.append(to)
-        return False
+        _, floor_map, others, code = self._bare(state, cell)
+        return any(gain for _, gain in self._ways(floor_map, others, state.inventory, code,
+                                                  cell, GAIN_POSITIONS))
