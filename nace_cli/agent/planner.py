@@ -147,8 +147,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                                     stranding = Plan(path + (action,), predicted,
                                                      predicted.reward)
                                 continue  # another gain may leave every other one in reach
-                        elif stranding is not None:  # asked enough: the first gain found
-                            result.achieve = stranding
+                        elif stranding is not None and result.achieve is None:
+                            result.achieve = stranding  # asked enough: the first gain found
                             return _achieved(result, predictor, start, actions, met_loss,
                                              loss_steps, queue_bound, max_states, len(seen))
                     result.achieve = Plan(path + (action,), predicted, predicted.reward)
