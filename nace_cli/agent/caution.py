@@ -194,41 +194,39 @@ class Caution:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into
         the object from a cell it could stand on, bring the object from ``target`` back to
         ``origin`` (round corners too, within :data:`UNDO_POSITIONS` cells)."""
-        with_object, floor_map, others, code = self._bare(state, target)
+        with_object, others, code = self._bare(state, target)
         key = (with_object, origin, target, state.inventory)
         verdict = self.verdicts.get(key)
         if verdict is not None:
             return verdict
         verdict = any(to == origin for to, _ in self._ways(
-            floor_map, others, state.inventory, code, target, UNDO_POSITIONS))
+            with_object, others, state.inventory, code, target, UNDO_POSITIONS))
         if len(self.verdicts) >= VERDICT_LIMIT:
             self.verdicts.clear()
         self.verdicts[key] = verdict
         return verdict
 
-    def _bare(self, state: Prediction, cell: int) -> tuple[bytes, bytes, tuple[int, ...], int]:
+    def _bare(self, state: Prediction, cell: int) -> tuple[bytes, tuple[int, ...], int]:
         """The state's map without the agent (where it stands now is beside the point); the
-        same without the object at ``cell`` too; the cells of the other objects among the
-        state's focus cells; and the object's value."""
+        cells of the other objects than the one at ``cell`` among the state's focus cells;
+        and that object's value."""
         me = self.predictor.self_code
         cells = bytearray(state.cells)
         others = tuple(a for a in state.anchors if cells[a] != me and a != cell)
         for a in state.anchors:
             if cells[a] == me:
                 cells[a] = self.floor
-        with_object = bytes(cells)
-        code = cells[cell]
-        cells[cell] = self.floor
-        return with_object, bytes(cells), others, code
+        return bytes(cells), others, cells[cell]
 
-    def _ways(self, floor_map: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
+    def _ways(self, with_object: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
               code: int, cell: int, limit: int) -> Iterator[tuple[int, bool]]:
         """Breadth first from ``cell``, the pushes the agent's rules foresee for the object
-        ``code`` on ``floor_map``, each the agent stepping into it from a cell it could stand
-        on, while fewer than ``limit`` cells are reached: each push's :meth:`_push`. Where
-        each push takes the object depends only on the map it is tried on, so every check on
-        one map (another state of a search where only the agent and this object have moved)
-        looks its pushes up."""
+        ``code`` there on ``with_object`` (a map without the agent), each the agent stepping
+        into it from a cell it could stand on, while fewer than ``limit`` cells are reached:
+        each push's :meth:`_push`. Where each push takes the object depends only on the map
+        it is tried on without the object, so every check on one such map (another state of
+        a search where only the agent and this object have moved) looks its pushes up."""
+        floor_map = with_object[:cell] + bytes((self.floor,)) + with_object[cell + 1:]
         pushes = self._pushes(floor_map, others, inventory, code)
         reached = {cell}
         queue = deque([cell])
@@ -307,6 +305,6 @@ class Caution:
         """Whether moves the agent's rules foresee for certain, each the agent stepping into
         the object at ``cell`` from a cell it could stand on, bring it to a push that is a
         certain gain (within :data:`GAIN_POSITIONS` cells of its way)."""
-        _, floor_map, others, code = self._bare(state, cell)
-        return any(gain for _, gain in self._ways(floor_map, others, state.inventory, code,
+        with_object, others, code = self._bare(state, cell)
+        return any(gain for _, gain in self._ways(with_object, others, state.inventory, code,
                                                   cell, GAIN_POSITIONS))
