@@ -155,6 +155,9 @@ _OPTIONS: dict[str, object] = {
     "spare_other_gains": (
         "With --cautious-experiments: make a gain that leaves another object with no gain in "
         "reach only where there is no other."),
+    "brief_objectives": (
+        "Learn from a step foreseen to meet the objective as foreseen where the objective "
+        "is: the level takes it away, not the action."),
     "behind_blockers": "When an object stops the agent, learn what stands behind it too.",
     "known_say_more": (
         "Make no correction where a rule known from before says more and was only left out."),

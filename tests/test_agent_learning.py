@@ -18,6 +18,7 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.runner import AgentRun, StepReport, prepare, run
 from nace_cli.world import GridWorld, Observation, parse_level, resolve_level
 from nace_cli.world.env import EnvSpec
+from nace_cli.world.generate import generate
 
 ROOM = """\
 name: room
@@ -158,6 +159,23 @@ def test_a_cup_across_a_wide_room_is_brought_to_the_table_by_a_deeper_search(dee
     result = run(env, agent, 300, seed=1)
     assert (result.objectives >= 2) is deep
     assert (result.objectives == 0) is not deep
+
+
+@pytest.mark.parametrize("brief", [True, False])
+def test_a_cup_that_vanishes_once_on_the_table_does_not_teach_that_swaps_make_it_vanish(brief):
+    """``nace generate cup-on-table --width 24 --height 12 --seed 4``, agent seed 2: the cup
+    put on the table reappears elsewhere on the step it got there. Learned from as seen, that
+    step makes a rule that a swap with the cup leaves the agent's cell empty, as certain as
+    the swaps seen before; the agent then foresees every swap destroy the cup and never
+    brings it to the table again. With ``brief_objectives`` the step is learned from as the
+    agent foresaw it at the objective's cells (measured: 3 placements by step 110, 1 without)."""
+    env = GridWorld(parse_level(generate("cup-on-table", 24, 12, 4)))
+    agent = NaceAgent(env.spec, AgentConfig(brief_objectives=brief), seed=2)
+    result = run(env, agent, 110, seed=2)
+    if brief:
+        assert result.objectives >= 3
+    else:
+        assert result.objectives == 1
 
 
 @pytest.mark.parametrize("moving", [False, True])

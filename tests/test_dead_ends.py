@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.caution import Caution
 from nace_cli.agent.config import AgentConfig
@@ -371,3 +373,33 @@ def test_a_box_is_not_placed_on_the_one_target_another_box_can_still_reach():
     greedy = score_of(level, spare_other_gains=False)
     assert greedy <= 5  # five boxes of six, the sixth stranded
     assert spared >= 10  # the room cleared, and the next one begun
+
+
+CUP_ROOM = """name: cup-room
+objective: cup above table
+map:
+oooooooo
+oxu    o
+o      o
+o  T   o
+oooooooo
+"""
+
+
+def swaps_that_empty(agent: NaceAgent) -> list:
+    """The agent's rules that foresee its cell left empty as it moves into the cup."""
+    return [rule for rule in agent.knowledge.rules
+            if rule.result == " " and {"x", "u"} <= {glyph for _, _, glyph in rule.conditions}]
+
+
+@pytest.mark.parametrize("brief", [True, False])
+def test_a_cup_the_level_takes_away_once_on_the_table_does_not_teach_that_swaps_destroy_it(
+        brief):
+    """Four swaps teach the agent how the cup moves; the fifth puts it above the table, as
+    foreseen, and the level makes it reappear elsewhere at once. Learned from as seen, that
+    step says a swap leaves the agent's cell empty; with ``brief_objectives`` it is learned
+    from as foreseen at the objective's cells."""
+    agent, stepper = scripted(CUP_ROOM, "rlrldrurdl", brief_objectives=brief)
+    assert stepper.finish().objectives == 1
+    assert agent.last_decision.expected.objective  # the agent foresaw the placement
+    assert (swaps_that_empty(agent) == []) is brief

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Optional
 
 import numpy as np
@@ -188,6 +188,9 @@ class NaceAgent:
         cut_short = self.config.skip_cut_short and observation.timed_out
         learning = action is not None and self.slipped is None and not cut_short
         lesson = (step, self._applied) if learning else None
+        if learning and self.config.brief_objectives and expected is not None and \
+                expected.objective:
+            lesson = (self._as_objective_made(step, expected), self._applied)
         if self.slipped is not None and self.config.slips_as_done and not cut_short and (
                 off_line or step.values_before != step.values_after):
             # ... but a slip that gained or lost is a step of the action it went as, and
@@ -356,11 +359,7 @@ class NaceAgent:
         rules = self.knowledge.usable(self.config, self.rng, nothing)
         codes = self.codebook.codes
         focus_codes = [codes[g] for g in self.focus.members if g in codes]
-        objective = None
-        if self.spec.objective is not None:
-            first, second, (dr, dc) = self.spec.objective
-            if first in codes and second in codes:
-                objective = (codes[first], codes[second], dr * self.belief.padded_width + dc)
+        objective = self._objective_codes()
         self_code = codes.get(self.focus.value or "")
         config = self.config
         doubtful = self._doubtful(rules)
@@ -381,6 +380,63 @@ class NaceAgent:
                                     compiled_parts=self._compiled[1],
                                     encounters_in_the_way=config.encounters_in_the_way)
         return self._predictor
+
+    def _objective_codes(self) -> Optional[tuple[int, int, int]]:
+        """The level's objective as the predictor reads it: the two codes, and the offset in
+        the padded map from the first to the second; None without one, or before both of its
+        glyphs have been seen."""
+        if self.spec.objective is None:
+            return None
+        codes = self.codebook.codes
+        first, second, (dr, dc) = self.spec.objective
+        if first not in codes or second not in codes:
+            return None
+        return codes[first], codes[second], dr * self.belief.padded_width + dc
+
+    def _as_objective_made(self, step: StepChanges, expected: Prediction) -> StepChanges:
+        """The step as ``expected`` had it at the cells where it foresaw the objective come
+        about, where everything else went as foreseen: once made, the arrangement is the
+        level's to take away (the cup reappears elsewhere), and what the level does then is
+        not what the action did. A cell where an object of the objective appeared is taken
+        as foreseen too (the cup reappearing beside the agent's way is not the move's doing)."""
+        objective = self._objective_codes()
+        if objective is None or self._expected_grid is None:
+            return step
+        first, second, offset = objective
+        cells, width = expected.cells, self.belief.padded_width
+        height, inner_width = step.attended.shape
+        made = {}  # the objective's cells as foreseen: padded flat index -> (row, column)
+        for cell in expected.changed:
+            if cells[cell] == first and cells[cell + offset] == second:
+                pair = (cell, cell + offset)
+            elif cells[cell] == second and cells[cell - offset] == first:
+                pair = (cell - offset, cell)
+            else:
+                continue
+            for flat in pair:
+                r, c = flat // width - PAD, flat % width - PAD
+                if 0 <= r < height and 0 <= c < inner_width and step.attended[r, c]:
+                    made[flat] = (r, c)
+        if not made:
+            return step
+        inner = (slice(PAD, PAD + height), slice(PAD, PAD + inner_width))
+        seen, foreseen = step.after[inner], self._expected_grid[inner]
+        differs = step.attended & (foreseen != UNKNOWN) & (foreseen != seen)
+        for r, c in made.values():
+            differs[r, c] = False
+        if (differs & (seen != first) & (seen != second)).any():
+            return step  # more went otherwise than the objective (and where it reappeared)
+        after, changed, mismatched = step.after.copy(), step.changed.copy(), \
+            step.mismatched.copy()
+        unsure = set(self._unsure)
+        # where it was made, as foreseen; where it reappeared, as the action left the cell
+        redone = [(r, c, cells[flat]) for flat, (r, c) in made.items()]
+        redone += [(r, c, foreseen[r, c]) for r, c in np.argwhere(differs).tolist()]
+        for r, c, value in redone:
+            after[r + PAD, c + PAD] = value
+            changed[r, c] = step.before[r + PAD, c + PAD] != value
+            mismatched[r, c] = (r, c) in unsure  # foreseen only in part, it is still learned
+        return replace(step, after=after, changed=changed, mismatched=mismatched)
 
     def confirmations_needed(self) -> int:
         """How often a rule must have come true before the agent relies on it for certain:
