@@ -40,18 +40,18 @@ def main(argv: list[str]) -> int:
     for _ in range(args.step):
         stepper.step()
     calls: list[tuple] = []
-    made = Predictor._predict
+    made = Predictor.predict_anew
 
     def recording(self, *call):
         calls.append(call)
         return made(self, *call)
     for _ in range(500):  # the first decision from here that makes a search of some size
         calls.clear()
-        Predictor._predict = recording
+        Predictor.predict_anew = recording
         try:
             stepper.next_decision()  # the run's own decision: the step then takes it
         finally:
-            Predictor._predict = made
+            Predictor.predict_anew = made
         if len(calls) >= MIN_CALLS:
             break
         stepper.step()
@@ -69,11 +69,11 @@ def main(argv: list[str]) -> int:
         predictor.cache.clear()
         tick = time.perf_counter()
         for call in calls:
-            predictor._predict(*call)
+            predictor.predict_anew(*call)
         cold = time.perf_counter() - tick
         tick = time.perf_counter()
         for call in calls:
-            predictor._predict(*call)
+            predictor.predict_anew(*call)
         warm = time.perf_counter() - tick
         print(f"cold {1e6 * cold / len(calls):6.2f} us per prediction   "
               f"warm {1e6 * warm / len(calls):6.2f} us")

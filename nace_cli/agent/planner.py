@@ -96,7 +96,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     seen = {start.key}
     queue = deque([(start, ())])
     popleft, push = queue.popleft, queue.append
-    predict = predictor.predict
+    predict = predictor.predict_anew  # looked up in the state's row first, where remembered
     remember = predictor.remember  # then each state's predictions are looked up at once
     unknown: dict = {}  # what is looked up where nothing is remembered (never written to)
     met_loss = False  # whether some step foresees a certain loss, which a shortcut might pay
@@ -130,6 +130,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             predicted = known.get(action, MISSING)
             if predicted is MISSING:
                 predicted = predict(cells, anchors, inventory, action)
+                if remember:
+                    known[action] = predicted
             if predicted is None:
                 continue
             if not predicted.plain:

@@ -30,7 +30,7 @@ MEMO_LIMIT = 20_000
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 STILL = object()
-"""What ``_predict`` gives, when asked, where the rules foresee for certain that nothing
+"""What ``predict_anew`` gives, when asked, where the rules foresee for certain that nothing
 changes (:meth:`Predictor.foresees_nothing`)."""
 
 
@@ -308,11 +308,11 @@ class Predictor:
         step after step under the same rules ask for many of the same. ``keep=False``: not
         looked up nor remembered (a made-up state that no search will reach)."""
         if not self.remember or not keep:
-            return self._predict(cells, anchors, inventory, action)
+            return self.predict_anew(cells, anchors, inventory, action)
         row = self.row(cells, anchors, inventory)
         known = row.get(action, MISSING)
         if known is MISSING:
-            known = row[action] = self._predict(cells, anchors, inventory, action)
+            known = row[action] = self.predict_anew(cells, anchors, inventory, action)
         return known
 
     def row(self, cells: bytes, anchors: tuple[int, ...],
@@ -333,13 +333,16 @@ class Predictor:
         """Whether the rules foresee for certain that ``action`` changes nothing: some rule
         applies, every one in full, and none changes a cell or the values. (``predict`` gives
         None for this and for no rule applying at all.)"""
-        return self._predict(cells, anchors, inventory, action, still=True) is STILL
+        return self.predict_anew(cells, anchors, inventory, action, still=True) is STILL
 
-    def _predict(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
-                 action: str, still: bool = False) -> Optional[Prediction]:
+    def predict_anew(self, cells: bytes, anchors: tuple[int, ...], inventory: tuple[int, ...],
+                     action: str, still: bool = False) -> Optional[Prediction]:
+        """``predict``, made afresh: neither looked up nor remembered (the search keeps a
+        state's row of remembered predictions itself, :meth:`row`)."""
         by_code = self.groups.get((action, inventory))
         if not by_code:
             return None
+        group_of = by_code.get
         cache = self.cache
         positional = self.positional
         encounter_code = self.encounter_code
@@ -347,7 +350,7 @@ class Predictor:
         claim = None  # the best-ranked rule that foresees the values change
         arriving = None  # how well the best rule that puts the agent somewhere matched
         for q in anchors:
-            group = by_code.get(cells[q])
+            group = group_of(cells[q])
             if group is None:
                 continue
             a, b, c, d, w = group.spans
@@ -413,7 +416,8 @@ class Predictor:
         # that foresees a reward counts even where another rule wins its cell
         reward, inventory_after = (0, inventory) if claim is None else \
             (claim[1].reward, claim[1].inventory_after)
-        objective = bool(changed) and self._objective_met(new, changed)
+        objective = self.objective is not None and bool(changed) and \
+            self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
 
