@@ -143,6 +143,8 @@ _OPTIONS: dict[str, object] = {
         "when another of its rules foresees its cell emptying."),
     "stale_after_gain": "After a gain, explore the nearest cell not seen since, not the stalest.",
     "agent_persists": "A step toward an unseen cell that foresees the agent nowhere is unsure.",
+    "untried_arrivals": (
+        "With --agent-persists: a value never walked into counts as a cell not seen yet."),
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (

@@ -178,6 +178,22 @@ def test_a_cup_that_vanishes_once_on_the_table_does_not_teach_that_swaps_make_it
         assert result.objectives == 1
 
 
+@pytest.mark.parametrize("untried", [True, False])
+def test_food_never_walked_into_is_worth_a_try(untried):
+    """``nace generate food-with-cat --seed 8``, agent seed 2: the food lies in a corner the
+    agent has mapped, and its rule for leaving a cell holds in full while the one for
+    arriving fails on the food. Foreseen to vanish into the food, for certain, the agent
+    never tries it and eats nothing in 300 steps; with ``untried_arrivals`` a value never
+    walked into counts as a cell not seen yet (measured: 14 foods by step 150, 42 by 300)."""
+    env = GridWorld(parse_level(generate("food-with-cat", 12, 7, 8)))
+    agent = NaceAgent(env.spec, AgentConfig(untried_arrivals=untried), seed=2)
+    result = run(env, agent, 150, seed=2)
+    if untried:
+        assert result.score >= 10
+    else:
+        assert result.score == 0
+
+
 @pytest.mark.parametrize("moving", [False, True])
 def test_no_deeper_search_is_made_where_the_world_moves_by_itself(moving):
     """With the cat walking, a search's states go to the cat's moves, and a deeper search

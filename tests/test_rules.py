@@ -612,6 +612,38 @@ def test_a_step_into_a_cell_not_seen_yet_is_unsure_even_where_leaving_is_certain
     assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
 
 
+def test_a_step_into_something_never_walked_into_is_unsure_where_the_agent_would_vanish():
+    # food the agent has seen but never walked into: the rule for arriving fails on it, as it
+    # fails on a wall, but only the wall has been tried; a step into the food that foresees
+    # the agent nowhere is then as unsure as a step into the unseen
+    belief = belief_of("""
+        oooooo
+        o xfoo
+        oooooo
+        """)
+    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
+    codes = belief.codebook.codes
+    tried = frozenset(codes[g] for g in " o")
+    predictor, start = predictor_for(belief, rules, agent_persists=True, walked_into=tried)
+    state = predictor.predict(start.cells, start.anchors, (), "right")
+    assert state.certainty == pytest.approx(0.5)
+    # not counted, the agent vanishes into the food for certain, and curiosity never goes
+    for walked_into in (None, tried | {codes["f"]}):
+        predictor, start = predictor_for(belief, rules, agent_persists=True,
+                                         walked_into=walked_into)
+        assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+    # the wall, walked into before, stays as the rules have it
+    walled = belief_of("""
+        oooooo
+        o xoof
+        oooooo
+        """)
+    predictor, start = predictor_for(walled, rules, agent_persists=True,
+                                     walked_into=frozenset(walled.codebook.codes[g]
+                                                           for g in " o"))
+    assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+
+
 def test_prediction_of_a_reward_and_of_a_loss():
     belief = belief_of("""
         oooooo

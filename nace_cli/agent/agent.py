@@ -103,6 +103,8 @@ class NaceAgent:
         """How far each action has moved the agent, and how often."""
         self._all_moves: dict[str, Counter] = {}
         """The same, slips included, and steps that did not move it (``slips_by_moves``)."""
+        self._walked_into: set[int] = set()
+        """Values of cells the agent has moved toward, whatever came of it."""
         self._met: set[int] = set()
         """Values the agent has walked into, or seen change whatever changed them (a ball it
         pushed, a cat): a first contact with them is news no more (``wary_experiments``)."""
@@ -208,6 +210,7 @@ class NaceAgent:
                 self._left_behind[left] += 1
         if learning and toward is not None:
             self._met.add(toward)
+            self._walked_into.add(toward)
         if learning:
             spent, times = self._costs.get((self._previous, action), (0, 0))
             self._costs[(self._previous, action)] = (spent + observation.timesteps, times + 1)
@@ -363,8 +366,10 @@ class NaceAgent:
         self_code = codes.get(self.focus.value or "")
         config = self.config
         doubtful = self._doubtful(rules)
+        walked_into = frozenset(self._walked_into) if config.untried_arrivals else None
         made_of = signature(rules, codes, frozenset(focus_codes), objective, self_code,
-                            config.world_curiosity, config.encounter_curiosity, doubtful)
+                            config.world_curiosity, config.encounter_curiosity, doubtful,
+                            walked_into)
         if self._predictor is not None and self._predictor.signature == made_of:
             self._predictor.remember = True  # the rules hold still: its searches repeat
             return self._predictor  # it predicts what a new one would, and remembers more
@@ -378,7 +383,8 @@ class NaceAgent:
                                     made_of=made_of, doubtful=doubtful,
                                     agent_persists=config.agent_persists,
                                     compiled_parts=self._compiled[1],
-                                    encounters_in_the_way=config.encounters_in_the_way)
+                                    encounters_in_the_way=config.encounters_in_the_way,
+                                    walked_into=walked_into)
         return self._predictor
 
     def _objective_codes(self) -> Optional[tuple[int, int, int]]:
@@ -420,11 +426,13 @@ class NaceAgent:
         if not made:
             return step
         inner = (slice(PAD, PAD + height), slice(PAD, PAD + inner_width))
-        seen, foreseen = step.after[inner], self._expected_grid[inner]
+        was, seen, foreseen = step.before[inner], step.after[inner], self._expected_grid[inner]
         differs = step.attended & (foreseen != UNKNOWN) & (foreseen != seen)
         for r, c in made.values():
             differs[r, c] = False
-        if (differs & (seen != first) & (seen != second)).any():
+        ours = (first, second)
+        appeared = np.isin(seen, ours) & ~np.isin(was, ours) & (foreseen == was)
+        if (differs & ~appeared).any():
             return step  # more went otherwise than the objective (and where it reappeared)
         after, changed, mismatched = step.after.copy(), step.changed.copy(), \
             step.mismatched.copy()

@@ -61,6 +61,11 @@ class AgentConfig:
     nowhere, where a rule would put it into a cell not seen yet, is only as certain as that
     rule. Otherwise the agent vanishes there, for certain, and the way into what it has not
     seen is never tried."""
+    untried_arrivals: bool = True
+    """With ``agent_persists``: a value the agent has never moved toward counts as a cell not
+    seen yet. A step into food never eaten, foreseen to take the agent out of its cell and
+    put it nowhere, is then as uncertain as a step into the unseen, and worth trying; a wall
+    bumped into once is known."""
     shared_turns: bool = True
     """With ``rotations``: a step weighs a rule's quarter turns with it, since they are the same
     claim made facing another way. Otherwise each turn waits for steps of its own action, and
@@ -237,6 +242,7 @@ PAPER_SETTINGS = {
     "stale_after_gain": False,
     "shared_turns": False,
     "agent_persists": False,
+    "untried_arrivals": False,
     "deep_searches": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,

@@ -137,14 +137,17 @@ def _layout(conditions: tuple[tuple[int, int], ...], anchor: int, width: int) ->
 
 def signature(rules: list[tuple[Rule, float]], codes: dict[str, int], focus_codes: frozenset,
               objective, self_code, world_curiosity: bool, encounter_curiosity: bool,
-              doubtful: Optional[dict[Rule, float]] = None) -> tuple:
+              doubtful: Optional[dict[Rule, float]] = None,
+              walked_into: Optional[frozenset] = None) -> tuple:
     """What a predictor's predictions depend on: ``(rule set, order of expectations)``, where
-    the rule set also holds the glyphs known, the focus values, the objective and the rules
-    in doubt. Expectations matter only through their order, which breaks ties between rules."""
+    the rule set also holds the glyphs known, the focus values, the objective, the rules in
+    doubt and the values the agent has walked into (where they count). Expectations matter
+    only through their order, which breaks ties between rules."""
     ranks = {value: rank for rank, value in enumerate(sorted({e for _, e in rules}))}
     doubts = tuple(sorted(doubtful.items())) if doubtful else ()
     return ((tuple(rule for rule, _ in rules), len(codes), focus_codes, objective, self_code,
-             world_curiosity, encounter_curiosity, doubts), tuple(ranks[e] for _, e in rules))
+             world_curiosity, encounter_curiosity, doubts, walked_into),
+            tuple(ranks[e] for _, e in rules))
 
 
 class Prediction:
@@ -200,11 +203,15 @@ class Predictor:
                  doubtful: Optional[dict[Rule, float]] = None,
                  agent_persists: bool = False,
                  compiled_parts: Optional[dict] = None,
-                 encounters_in_the_way: bool = False) -> None:
+                 encounters_in_the_way: bool = False,
+                 walked_into: Optional[frozenset] = None) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
-        map width and one agent's code (the codes of glyphs never change)."""
+        map width and one agent's code (the codes of glyphs never change). ``walked_into``,
+        with ``agent_persists``: the values the agent has moved toward; a rule that would put
+        the agent into another cell, failing there only on values it has never moved toward,
+        counts as one failing on a cell not seen yet (None: only on cells not seen yet)."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -243,6 +250,8 @@ class Predictor:
         self.persistent_code = self_code if agent_persists else None
         """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
         would have put it into a cell not seen yet, is no more certain than that rule."""
+        self.walked_into = walked_into if agent_persists else None
+        """With ``agent_persists``, where given: the values the agent has moved toward."""
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
@@ -361,7 +370,8 @@ class Predictor:
             found = cache.get(key)
             if found is None:
                 found = cache[key] = _score_around(cells, q, group, encounter_code,
-                                                   self.persistent_code, self.in_the_way)
+                                                   self.persistent_code, self.in_the_way,
+                                                   self.walked_into)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim, arrival = found
@@ -440,9 +450,18 @@ def _in_the_way(cells: bytes, cell: int, compiled: CompiledRule, agent: int) -> 
                                         for delta, code in compiled.conditions)
 
 
+def _untried(value: int, code: int, walked_into: Optional[frozenset]) -> bool:
+    """Whether a precondition on ``code`` holds at a cell of ``value``, or fails only for
+    want of trying: the cell has not been seen, or (``walked_into`` given) holds a value the
+    agent has never moved toward."""
+    return value == code or value == UNKNOWN or (
+        walked_into is not None and value not in walked_into)
+
+
 def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   encounter_code: Optional[int] = None,
-                  persistent_code: Optional[int] = None, in_the_way: bool = False) -> tuple:
+                  persistent_code: Optional[int] = None, in_the_way: bool = False,
+                  walked_into: Optional[frozenset] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
     rule, say))`` for the best rule of each cell they predict, and the best of them that
     foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
@@ -450,7 +469,8 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     group counts toward the certainty, or in an encounter, where the rule fails to match only
     where ``encounter_code`` (the agent) stands: it would hold but for the agent. Third, where
     ``persistent_code`` (the agent) is at ``q``: the best score of a rule that puts it into
-    another cell and fails only on cells not seen yet (None: no such rule). With
+    another cell and fails only on cells not seen yet, or on values not in ``walked_into``
+    where that is given (None: no such rule). With
     ``in_the_way``, an encounter is kept below the best score too: a ball's cell emptying for
     certain does not make certain where it goes, when the rule that brings it into the next
     cell fails only for the agent standing there."""
@@ -475,8 +495,9 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         rank = (matched / compiled.size, compiled.size, far, compiled.expectation, -compiled.order)
         if agent is not None and anchor != 0 and compiled.result == agent and \
                 (arrival is None or rank[0] > arrival) and all(
-                    cells[cell + delta] in (code, UNKNOWN) for delta, code in compiled.conditions):
-            arrival = rank[0]  # it fails only where the agent has not seen
+                    _untried(cells[cell + delta], code, walked_into)
+                    for delta, code in compiled.conditions):
+            arrival = rank[0]  # it fails only where the agent has not seen, or not tried
         held = best.get(-anchor)
         if held is None or rank > held[0]:
             best[-anchor] = (rank, compiled)
