@@ -101,10 +101,10 @@ class AgentConfig:
     no other gain (a box pushed onto the one target that a box against the wall could still
     reach)."""
     brief_objectives: bool = True
-    """A step foreseen for certain to bring about the level's objective is learned from as
-    foreseen at the objective's cells: once made, the arrangement is the level's to take away
-    (the cup reappears elsewhere), and one such step must not teach that the action makes the
-    object vanish."""
+    """A step foreseen to bring about the level's objective, where all else went as foreseen,
+    is learned from as foreseen at the objective's cells: once made, the arrangement is the
+    level's to take away (the cup reappears elsewhere), and one such step must not teach that
+    the action makes the object vanish."""
     behind_blockers: bool = True
     """When an object stops the agent, the rule learned includes what stands behind it (the
     wall behind a ball), not only the object: otherwise one ball against a wall teaches that
