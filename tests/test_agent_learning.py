@@ -15,7 +15,7 @@ import pytest
 
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
-from nace_cli.runner import AgentRun, StepReport, prepare, run
+from nace_cli.runner import AgentRun, RunResult, StepReport, prepare, run
 from nace_cli.world import GridWorld, Observation, parse_level, resolve_level
 from nace_cli.world.env import EnvSpec
 from nace_cli.world.generate import generate
@@ -148,15 +148,19 @@ oooooooooooooooooooooooo
 """
 
 
+def run_of(level_text: str, seed: int, steps: int, **settings) -> RunResult:
+    """A run of the agent, with ``settings`` over the defaults, on a level's text."""
+    env = GridWorld(parse_level(level_text))
+    return run(env, NaceAgent(env.spec, AgentConfig(**settings), seed=seed), steps, seed=seed)
+
+
 @pytest.mark.parametrize("deep", [True, False])
 def test_a_cup_across_a_wide_room_is_brought_to_the_table_by_a_deeper_search(deep):
     """``nace generate cup-on-table --width 24 --height 12 --seed 1``: the cup is fourteen
     columns from the table, and bringing it there a swap at a time takes more states than
     one search's budget. With ``deep_searches`` the search that ran out of budget is made
     again with a larger one, and the cup is put on the table; without, the agent explores."""
-    env = GridWorld(parse_level(WIDE_CUP))
-    agent = NaceAgent(env.spec, AgentConfig(deep_searches=deep), seed=1)
-    result = run(env, agent, 300, seed=1)
+    result = run_of(WIDE_CUP, 1, 300, deep_searches=deep)
     assert (result.objectives >= 2) is deep
     assert (result.objectives == 0) is not deep
 
@@ -169,9 +173,7 @@ def test_a_cup_that_vanishes_once_on_the_table_does_not_teach_that_swaps_make_it
     the swaps seen before; the agent then foresees every swap destroy the cup and never
     brings it to the table again. With ``brief_objectives`` the step is learned from as the
     agent foresaw it at the objective's cells (measured: 3 placements by step 110, 1 without)."""
-    env = GridWorld(parse_level(generate("cup-on-table", 24, 12, 4)))
-    agent = NaceAgent(env.spec, AgentConfig(brief_objectives=brief), seed=2)
-    result = run(env, agent, 110, seed=2)
+    result = run_of(generate("cup-on-table", 24, 12, 4), 2, 110, brief_objectives=brief)
     if brief:
         assert result.objectives >= 3
     else:
@@ -185,9 +187,7 @@ def test_food_never_walked_into_is_worth_a_try(untried):
     arriving fails on the food. Foreseen to vanish into the food, for certain, the agent
     never tries it and eats nothing in 300 steps; with ``untried_arrivals`` a value never
     walked into counts as a cell not seen yet (measured: 14 foods by step 150, 42 by 300)."""
-    env = GridWorld(parse_level(generate("food-with-cat", 12, 7, 8)))
-    agent = NaceAgent(env.spec, AgentConfig(untried_arrivals=untried), seed=2)
-    result = run(env, agent, 150, seed=2)
+    result = run_of(generate("food-with-cat", 12, 7, 8), 2, 150, untried_arrivals=untried)
     if untried:
         assert result.score >= 10
     else:

@@ -432,8 +432,7 @@ class Predictor:
                           objective, best, changed)
 
     def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
-        if self.objective is None:
-            return False
+        """Whether a changed cell completes the objective (the predictor has one)."""
         first, second, offset = self.objective
         for cell in changed:
             if cells[cell] == first and cells[cell + offset] == second:
