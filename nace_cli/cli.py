@@ -145,6 +145,8 @@ _OPTIONS: dict[str, object] = {
     "agent_persists": "A step toward an unseen cell that foresees the agent nowhere is unsure.",
     "untried_arrivals": (
         "With --agent-persists: a value never walked into counts as a cell not seen yet."),
+    "stays_unless_placed": (
+        "With --agent-persists: a step that puts the agent nowhere known leaves it in place."),
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (

@@ -340,3 +340,19 @@ def test_a_stay_that_moved_the_agent_as_up_does_is_a_slip(wayless):
     moves_on_stay = [rule for rule in agent.knowledge.rules
                      if rule.action == "stay" and rule.result == "x"]
     assert bool(moves_on_stay) is not wayless
+
+
+@pytest.mark.parametrize("stays", [True, False])
+def test_a_slip_into_the_wall_beside_the_food_does_not_teach_that_the_food_blocks(stays):
+    """Food with the cat, seed 1 at 0.1: asked to step right into the food, the agent slipped
+    up into the wall and stayed. Its rules foresaw a step up there taking it out of its cell
+    and putting it nowhere, so the slip was not explained, and it learned that stepping into
+    food with a wall beyond keeps it where it is; it ate once in 255 steps. With
+    ``stays_unless_placed`` the step up foresees the agent staying, the slip is explained,
+    and the food keeps being eaten."""
+    from nace_cli.runner import prepare, run
+    from nace_cli.world import resolve_level
+    env, agent = prepare(resolve_level("food-with-cat"),
+                         AgentConfig(stays_unless_placed=stays), seed=1, slippery=0.1)
+    score = run(env, agent, 50, seed=1).score
+    assert (score >= 3) if stays else (score == 1)

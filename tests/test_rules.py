@@ -644,6 +644,46 @@ def test_a_step_into_something_never_walked_into_is_unsure_where_the_agent_would
     assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
 
 
+def test_a_step_that_would_put_the_agent_nowhere_known_leaves_it_where_it_was():
+    # the rule for leaving holds in full beside the wall, the one for arriving fails on the
+    # wall, walked into before: the step foresees the agent staying, as a step into a wall
+    # does, not vanishing; so a slip that went as it can be told from a step that failed
+    walled = belief_of("""
+        oooooo
+        o xoof
+        oooooo
+        """)
+    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
+    tried = frozenset(walled.codebook.codes[g] for g in " o")
+    predictor, start = predictor_for(walled, rules, agent_persists=True, walked_into=tried,
+                                     stays_unless_placed=True)
+    assert predictor.predict(start.cells, start.anchors, (), "right") is None
+    assert predictor.foresees_nothing(start.cells, start.anchors, (), "right")
+    predictor, start = predictor_for(walled, rules, agent_persists=True, walked_into=tried)
+    vanished = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(walled, vanished)[1] == "o  oof" and vanished.certainty == 1.0
+    # where a rule would put the agent into a value never walked into, it stays unsure
+    food = belief_of("""
+        oooooo
+        o xfoo
+        oooooo
+        """)
+    predictor, start = predictor_for(food, rules, agent_persists=True, walked_into=tried,
+                                     stays_unless_placed=True)
+    unsure = predictor.predict(start.cells, start.anchors, (), "right")
+    assert rows_of(food, unsure)[1] == "o  foo" and unsure.certainty == pytest.approx(0.5)
+    # and a step that puts the agent somewhere is left as the rules have it
+    walking = belief_of("""
+        oooooo
+        o x  o
+        oooooo
+        """)
+    predictor, start = predictor_for(walking, rules, agent_persists=True, walked_into=tried,
+                                     stays_unless_placed=True)
+    assert rows_of(walking, predictor.predict(start.cells, start.anchors, (), "right"))[1] \
+        == "o  x o"
+
+
 def test_prediction_of_a_reward_and_of_a_loss():
     belief = belief_of("""
         oooooo

@@ -384,7 +384,8 @@ class NaceAgent:
                                     agent_persists=config.agent_persists,
                                     compiled_parts=self._compiled[1],
                                     encounters_in_the_way=config.encounters_in_the_way,
-                                    walked_into=walked_into)
+                                    walked_into=walked_into,
+                                    stays_unless_placed=config.stays_unless_placed)
         return self._predictor
 
     def _objective_codes(self) -> Optional[tuple[int, int, int]]:

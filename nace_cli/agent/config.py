@@ -66,6 +66,13 @@ class AgentConfig:
     seen yet. A step into food never eaten, foreseen to take the agent out of its cell and
     put it nowhere, is then as uncertain as a step into the unseen, and worth trying; a wall
     bumped into once is known."""
+    stays_unless_placed: bool = True
+    """With ``agent_persists``: a step foreseen to take the agent out of its cell and put it
+    nowhere, where no rule would put it into a cell not seen yet or a value never walked into
+    (a rule for leaving a cell that holds beside a wall, and a rule for arriving that fails on
+    the wall), is foreseen to leave it where it was. The environment always has the agent
+    somewhere, so a state without it is never what happens; a step into the wall then
+    foresees what it does, and a slip that went as one is explained as one."""
     shared_turns: bool = True
     """With ``rotations``: a step weighs a rule's quarter turns with it, since they are the same
     claim made facing another way. Otherwise each turn waits for steps of its own action, and
@@ -243,6 +250,7 @@ PAPER_SETTINGS = {
     "shared_turns": False,
     "agent_persists": False,
     "untried_arrivals": False,
+    "stays_unless_placed": False,
     "deep_searches": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,

@@ -204,14 +204,17 @@ class Predictor:
                  agent_persists: bool = False,
                  compiled_parts: Optional[dict] = None,
                  encounters_in_the_way: bool = False,
-                 walked_into: Optional[frozenset] = None) -> None:
+                 walked_into: Optional[frozenset] = None,
+                 stays_unless_placed: bool = False) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
         map width and one agent's code (the codes of glyphs never change). ``walked_into``,
         with ``agent_persists``: the values the agent has moved toward; a rule that would put
         the agent into another cell, failing there only on values it has never moved toward,
-        counts as one failing on a cell not seen yet (None: only on cells not seen yet)."""
+        counts as one failing on a cell not seen yet (None: only on cells not seen yet).
+        ``stays_unless_placed``, with ``agent_persists``: a step that foresees the agent
+        nowhere, where no such rule would put it anywhere, foresees it where it was."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -252,6 +255,9 @@ class Predictor:
         would have put it into a cell not seen yet, is no more certain than that rule."""
         self.walked_into = walked_into if agent_persists else None
         """With ``agent_persists``, where given: the values the agent has moved toward."""
+        self.stays_unless_placed = stays_unless_placed and agent_persists
+        """Whether a prediction that loses the agent, where no rule would put it into a cell
+        untried, keeps it where it was (the rules still say how sure of the step they are)."""
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
@@ -404,6 +410,17 @@ class Predictor:
         if not changed and claim is None and certainty >= 1.0:
             return STILL if still else None
         focus = self.focus_codes
+        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
+        if arriving is None and self.stays_unless_placed:
+            home = next((q for q in anchors if cells[q] == persistent), None)
+            if home is not None and new[home] not in focus and \
+                    all(new[c] != persistent for c in changed):
+                # foreseen out of its cell and into none, where no rule would put it into
+                # a cell untried: the rule for leaving was too general (beside a wall)
+                new[home] = persistent
+                changed.remove(home)
+                if not changed and claim is None and certainty >= 1.0:
+                    return STILL if still else None
         # the focus cells after the step, in the order of those before it and then of the
         # changes: only a changed cell can come to hold a focus value or stop holding one
         moved = list(anchors)
@@ -413,7 +430,6 @@ class Predictor:
                     moved.remove(c)
             elif new[c] in focus:
                 moved.append(c)
-        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
         if arriving is not None and changed and arriving < certainty and \
                 all(new[m] != persistent for m in (moved if persistent in focus
                                                    else (*changed, *anchors))):
