@@ -14,7 +14,8 @@ from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import Knowledge
 from nace_cli.agent.rules import Evidence, Rule
 from nace_cli.agent.state import Belief, Codebook
-from nace_cli.runner import AgentRun
+from nace_cli.runner import AgentRun, prepare, run
+from nace_cli.world import resolve_level
 from nace_cli.world.env import Observation
 from nace_cli.world.level import parse_level
 from nace_cli.world.simulator import GridWorld
@@ -236,8 +237,6 @@ def test_a_slip_on_the_very_first_step_is_known_by_the_way_it_went(off_line):
 
 def cup_placements(config: AgentConfig, seed: int) -> int:
     """How often the agent puts the cup on the table in 300 steps at slippery 0.1."""
-    from nace_cli.runner import prepare, run
-    from nace_cli.world.level import resolve_level
     env, agent = prepare(resolve_level("cup-on-table"), config, seed, slippery=0.1)
     return run(env, agent, 300, seed).objectives
 
@@ -350,8 +349,6 @@ def test_a_slip_into_the_wall_beside_the_food_does_not_teach_that_the_food_block
     food with a wall beyond keeps it where it is; it ate once in 255 steps. With
     ``stays_unless_placed`` the step up foresees the agent staying, the slip is explained,
     and the food keeps being eaten."""
-    from nace_cli.runner import prepare, run
-    from nace_cli.world import resolve_level
     env, agent = prepare(resolve_level("food-with-cat"),
                          AgentConfig(stays_unless_placed=stays), seed=1, slippery=0.1)
     score = run(env, agent, 50, seed=1).score
