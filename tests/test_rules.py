@@ -585,103 +585,73 @@ LEAVE_FROM_FLOOR = rule("right", {(-1, 0): " ", (0, 0): "x"}, " ")
 wherever the agent has floor behind, whatever lies ahead."""
 
 
+def corridor(row: str) -> Belief:
+    """A belief of one row between walls: ``row`` drawn between a wall above and below."""
+    return belief_of(f"""
+        oooooo
+        {row}
+        oooooo
+        """)
+
+
+def step_right(belief: Belief, **options) -> Optional[Prediction]:
+    """The prediction of a step right by the rules for arriving on the floor and for leaving
+    a cell with floor behind (which holds wherever the agent has floor behind it)."""
+    predictor, start = predictor_for(belief, [STEP_RIGHT, LEAVE_FROM_FLOOR], **options)
+    return predictor.predict(start.cells, start.anchors, (), "right")
+
+
 def test_a_step_into_a_cell_not_seen_yet_is_unsure_even_where_leaving_is_certain():
     # the rule for leaving matches in full, the one for arriving only in part (the cell ahead
     # is unknown): without the agent persisting, the agent is foreseen nowhere, for certain,
     # and the way into what it has not seen is a dead end to the planner
-    belief = belief_of("""
-        oooooo
-        o x..o
-        oooooo
-        """)
-    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
-    vanishing = predictor_for(belief, rules)[0]
-    predictor, start = predictor_for(belief, rules, agent_persists=True)
-    before = vanishing.predict(start.cells, start.anchors, (), "right")
+    belief = corridor("o x..o")
+    before = step_right(belief)
     assert before.certainty == 1.0 and "x" not in "".join(rows_of(belief, before))
-    state = predictor.predict(start.cells, start.anchors, (), "right")
+    state = step_right(belief, agent_persists=True)
     assert state.certainty == pytest.approx(0.5)  # as sure as the rule that puts it ahead
     # where the agent has seen what lies ahead, the arriving rule failed on what it saw:
     # walking into the wall stays as the rules have it
-    walled = belief_of("""
-        oooooo
-        o xo.o
-        oooooo
-        """)
-    predictor, start = predictor_for(walled, rules, agent_persists=True)
-    assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+    assert step_right(corridor("o xo.o"), agent_persists=True).certainty == 1.0
 
 
 def test_a_step_into_something_never_walked_into_is_unsure_where_the_agent_would_vanish():
     # food the agent has seen but never walked into: the rule for arriving fails on it, as it
     # fails on a wall, but only the wall has been tried; a step into the food that foresees
     # the agent nowhere is then as unsure as a step into the unseen
-    belief = belief_of("""
-        oooooo
-        o xfoo
-        oooooo
-        """)
-    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
+    belief = corridor("o xfoo")
     codes = belief.codebook.codes
     tried = frozenset(codes[g] for g in " o")
-    predictor, start = predictor_for(belief, rules, agent_persists=True, walked_into=tried)
-    state = predictor.predict(start.cells, start.anchors, (), "right")
+    state = step_right(belief, agent_persists=True, walked_into=tried)
     assert state.certainty == pytest.approx(0.5)
     # not counted, the agent vanishes into the food for certain, and curiosity never goes
     for walked_into in (None, tried | {codes["f"]}):
-        predictor, start = predictor_for(belief, rules, agent_persists=True,
-                                         walked_into=walked_into)
-        assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+        assert step_right(belief, agent_persists=True, walked_into=walked_into).certainty \
+            == 1.0
     # the wall, walked into before, stays as the rules have it
-    walled = belief_of("""
-        oooooo
-        o xoof
-        oooooo
-        """)
-    predictor, start = predictor_for(walled, rules, agent_persists=True,
-                                     walked_into=frozenset(walled.codebook.codes[g]
-                                                           for g in " o"))
-    assert predictor.predict(start.cells, start.anchors, (), "right").certainty == 1.0
+    assert step_right(corridor("o xoof"), agent_persists=True, walked_into=tried).certainty \
+        == 1.0
 
 
 def test_a_step_that_would_put_the_agent_nowhere_known_leaves_it_where_it_was():
     # the rule for leaving holds in full beside the wall, the one for arriving fails on the
     # wall, walked into before: the step foresees the agent staying, as a step into a wall
     # does, not vanishing; so a slip that went as it can be told from a step that failed
-    walled = belief_of("""
-        oooooo
-        o xoof
-        oooooo
-        """)
-    rules = [STEP_RIGHT, LEAVE_FROM_FLOOR]
+    walled = corridor("o xoof")
     tried = frozenset(walled.codebook.codes[g] for g in " o")
-    predictor, start = predictor_for(walled, rules, agent_persists=True, walked_into=tried,
-                                     stays_unless_placed=True)
-    assert predictor.predict(start.cells, start.anchors, (), "right") is None
+    staying = dict(agent_persists=True, walked_into=tried, stays_unless_placed=True)
+    assert step_right(walled, **staying) is None
+    predictor, start = predictor_for(walled, [STEP_RIGHT, LEAVE_FROM_FLOOR], **staying)
     assert predictor.foresees_nothing(start.cells, start.anchors, (), "right")
-    predictor, start = predictor_for(walled, rules, agent_persists=True, walked_into=tried)
-    vanished = predictor.predict(start.cells, start.anchors, (), "right")
+    vanished = step_right(walled, agent_persists=True, walked_into=tried)
     assert rows_of(walled, vanished)[1] == "o  oof" and vanished.certainty == 1.0
     # where a rule would put the agent into a value never walked into, it stays unsure
-    food = belief_of("""
-        oooooo
-        o xfoo
-        oooooo
-        """)
-    predictor, start = predictor_for(food, rules, agent_persists=True, walked_into=tried,
-                                     stays_unless_placed=True)
-    unsure = predictor.predict(start.cells, start.anchors, (), "right")
+    food = corridor("o xfoo")
+    unsure = step_right(food, **staying)
     assert rows_of(food, unsure)[1] == "o  foo" and unsure.certainty == pytest.approx(0.5)
     # and a step that puts the agent somewhere is left as the rules have it
-    walking = belief_of("""
-        oooooo
-        o x  o
-        oooooo
-        """)
-    predictor, start = predictor_for(walking, rules, agent_persists=True, walked_into=tried,
-                                     stays_unless_placed=True)
-    assert rows_of(walking, predictor.predict(start.cells, start.anchors, (), "right"))[1] \
-        == "o  x o"
+    walking = corridor("o x  o")
+    assert rows_of(walking, step_right(walking, **staying))[1] == "o  x o"
 
 
 def test_prediction_of_a_reward_and_of_a_loss():

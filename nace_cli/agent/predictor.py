@@ -411,10 +411,10 @@ class Predictor:
             return STILL if still else None
         focus = self.focus_codes
         persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
-        if arriving is None and self.stays_unless_placed:
+        if arriving is None and self.stays_unless_placed and \
+                all(new[c] != persistent for c in changed):  # no changed cell gets the agent
             home = next((q for q in anchors if cells[q] == persistent), None)
-            if home is not None and new[home] not in focus and \
-                    all(new[c] != persistent for c in changed):
+            if home is not None and new[home] not in focus:
                 # foreseen out of its cell and into none, where no rule would put it into
                 # a cell untried: the rule for leaving was too general (beside a wall)
                 new[home] = persistent
