@@ -180,6 +180,9 @@ _OPTIONS: dict[str, object] = {
     "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
     "explain_slips": (
         "Learn nothing from a step that went as another action would have made it go."),
+    "slips_excuse": (
+        "With --explain-slips and --doubt-overdue-plans: a step taken for a slip does not "
+        "make a plan to a gain overdue."),
     "doubt_under_noise": (
         "Once slips are seen, rely on a rule only when its confirmations cannot all be slips "
         "(see --fluke-odds)."),
@@ -190,6 +193,9 @@ _OPTIONS: dict[str, object] = {
     "vouched_moves": (
         "With --doubt-under-noise: rely at once on a rule made or confirmed on a step that "
         "moved the agent the way its action is named after."),
+    "vouched_outcomes": (
+        "With --vouched-moves: rely at once too on a rule made or confirmed on a step no slip "
+        "could have brought about."),
     "slips_by_moves": (
         "With --explain-slips, once a slip is seen: a step that moved the agent as another "
         "action usually does is a slip too."),

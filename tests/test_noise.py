@@ -320,6 +320,25 @@ def test_a_move_that_went_its_own_way_is_relied_on_at_once_under_noise(vouched):
     assert (ahead.certainty == 1.0) is vouched
 
 
+@pytest.mark.parametrize("vouched", [True, False])
+def test_a_bump_no_slip_could_have_made_is_relied_on_at_once_under_noise(vouched):
+    """The first step slips, so a rule needs more than one confirmation to be relied on. The
+    agent learns to move every way in the open, then bumps into the top wall: any other move
+    would have moved it, as rules that match there in full foresee, so no slip made the bump.
+    With ``vouched_outcomes`` the rule the bump made foresees the next one for certain;
+    without, it is still in doubt."""
+    env = Slipping(field(), "right", "left", {1})
+    agent = NaceAgent(env.spec, AgentConfig(vouched_outcomes=vouched), seed=1)
+    stepper = AgentRun(env, agent, seed=1)
+    for action in ["right", "up", "down", "left", "right", "up", "up", "up"]:
+        stepper.step(action)
+    assert agent.confirmations_needed() > 1 and agent.belief.agent == (1, 3)
+    predictor, start = agent.model()
+    bump = predictor.predict(start.cells, start.anchors, start.inventory, "up")
+    assert predictor.foresees_nothing(start.cells, start.anchors, start.inventory, "up") \
+        if vouched else (bump is not None and bump.certainty < 1.0)
+
+
 @pytest.mark.parametrize("wayless", [True, False])
 def test_a_stay_that_moved_the_agent_as_up_does_is_a_slip(wayless):
     """A world with up, down and stay, seen to slip on the first step (up went down). Stay
@@ -348,8 +367,22 @@ def test_a_slip_into_the_wall_beside_the_food_does_not_teach_that_the_food_block
     and putting it nowhere, so the slip was not explained, and it learned that stepping into
     food with a wall beyond keeps it where it is; it ate once in 255 steps. With
     ``stays_unless_placed`` the step up foresees the agent staying, the slip is explained,
-    and the food keeps being eaten."""
-    env, agent = prepare(resolve_level("food-with-cat"),
-                         AgentConfig(stays_unless_placed=stays), seed=1, slippery=0.1)
+    and the food keeps being eaten. (The slip mechanisms that came later are left off: they
+    take the run another way before step 36.)"""
+    config = AgentConfig(stays_unless_placed=stays, slips_excuse=False, vouched_outcomes=False)
+    env, agent = prepare(resolve_level("food-with-cat"), config, seed=1, slippery=0.1)
     score = run(env, agent, 50, seed=1).score
     assert (score >= 3) if stays else (score == 1)
+
+
+@pytest.mark.parametrize("excuse", [True, False])
+def test_a_slip_on_the_way_to_a_goal_does_not_make_the_plan_overdue(excuse):
+    """Soccer at 0.1: a slip that pushes the ball aside makes the plan to the goal late. Taken
+    for a sign that the rules are wrong, the delay has the agent leave rules out at random;
+    without the rule that pushes a ball back, caution refuses the pushes toward the goal and
+    the agent goes off to be curious. With ``slips_excuse`` a slip is no such sign, and seed 3
+    scores 14 goals in 200 steps instead of 12."""
+    config = AgentConfig(slips_excuse=excuse, vouched_outcomes=False)
+    env, agent = prepare(resolve_level("soccer"), config, seed=3, slippery=0.1)
+    score = run(env, agent, 200, seed=3).score
+    assert (score >= 14) if excuse else (score <= 12)

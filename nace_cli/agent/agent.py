@@ -223,7 +223,12 @@ class NaceAgent:
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor())
-            if self.config.vouched_moves and learning and way is not None and shift == way:
+            if self.config.vouched_moves and learning and (
+                    (way is not None and shift == way) or (
+                        self.config.vouched_outcomes and self._slips > 0 and
+                        decided_with is not None and
+                        self._no_slip_looks_so(step, decided_with[1], decided_with[2],
+                                               was_at, observation.agent))):
                 done = self.knowledge.last_step
                 self._vouched.update(done.made, done.confirmed, done.relied)
         else:
@@ -280,6 +285,33 @@ class NaceAgent:
         return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
             else None
 
+    def _no_slip_looks_so(self, step: StepChanges, predictor: Predictor, start: Prediction,
+                          was_at: tuple[int, int], now_at: tuple[int, int]) -> bool:
+        """Whether no slip could have brought the step about: every other action is foreseen,
+        by rules that match in full where it would have left the agent, to have left it
+        elsewhere than it is seen (up into the wall, where a slip to any other move would
+        have moved the agent), or to have changed the values otherwise, or for certain to
+        change nothing where something changed. How often those rules have come true does
+        not matter here: a slip to that action would still most likely have shown."""
+        before, after = self.belief.flat(was_at), self.belief.flat(now_at)
+        seen = step.after.ravel()
+        for other in self.spec.actions:
+            if other == step.action:
+                continue
+            predicted = predictor.predict(start.cells, start.anchors, start.inventory, other)
+            if predicted is None:
+                if step.nothing_happened or not predictor.foresees_nothing(
+                        start.cells, start.anchors, start.inventory, other):
+                    return False  # it might have gone so, or nothing says how it would go
+                continue
+            if predicted.reward != step.reward or predicted.inventory != step.inventory_after:
+                continue
+            best = predicted.best or {}
+            if not any(predicted.cells[cell] != seen[cell] and cell in best and
+                       best[cell][0][0] >= 1.0 for cell in (before, after)):
+                return False  # a slip to it might have left the agent as it is seen
+        return True
+
     def _as_done(self, step: StepChanges, action: str, predictor: Optional[Predictor],
                  start: Optional[Prediction]
                  ) -> tuple[StepChanges, Optional[dict[tuple[int, int], Rule]]]:
@@ -335,8 +367,9 @@ class NaceAgent:
         self._gained += reward
         if reward > 0:
             self._last_gain = self.belief.time
-        if reward > 0 or last is None or last.behaviour != "ACHIEVE" or len(last.plan) == 1:
-            self._overdue = None
+        if reward > 0 or last is None or last.behaviour != "ACHIEVE" or len(last.plan) == 1 \
+                or (self.config.slips_excuse and self.slipped is not None):
+            self._overdue = None  # a slip put the plan behind: the next one promises anew
         elif self._overdue is None:
             self._overdue = self._steps - 1 + len(last.plan)
         if reward < 0 and observation.episode_end and not observation.timed_out:

@@ -156,6 +156,12 @@ class AgentConfig:
     """A step that went exactly as another action certainly would have made it go, and not
     as the chosen action certainly would, is taken for a slip (the world did something else
     than asked) and nothing is learned from it about the chosen action."""
+    slips_excuse: bool = True
+    """With ``explain_slips`` and ``doubt_overdue_plans``: a step taken for a slip does not
+    make a plan to a gain overdue; the next plan to a gain promises it anew. A slip is no
+    sign that the rules are wrong, yet a slip that pushed the ball aside made the plan late,
+    and the agent then left rules out at random, among them the one that pushes a ball back,
+    so that caution refused the pushes toward the goal."""
     doubt_under_noise: bool = True
     """Once slips have been seen, a rule counts as certain only when it has come true often
     enough that all of its confirmations being slips is as unlikely as ``fluke_odds``; until
@@ -169,6 +175,12 @@ class AgentConfig:
     the agent another way (``off_line_slips`` tells those apart from the first step), and a
     slip to the same move is that move. Only steps that moved no such way (a push against
     the wall, a pick-up) can be slips that look like the action asked for."""
+    vouched_outcomes: bool = True
+    """With ``vouched_moves``: a rule made or confirmed on a step that no slip could have
+    brought about is relied on from then on too: every other action is foreseen for certain
+    to have left the agent elsewhere, or to have changed the values otherwise. A bump into
+    the wall in the open, where any other move would have moved the agent, was the bump
+    asked for; in a corner, where a slip to the other wall looks the same, it may not be."""
     slips_by_moves: bool = True
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times
@@ -268,6 +280,7 @@ PAPER_SETTINGS = {
     "recall_layouts": False,
     "skip_cut_short": False,
     "explain_slips": False,
+    "slips_excuse": False,
     "slips_by_moves": False,
     "wayless_slips": False,
     "wary_of_slips": False,
@@ -276,6 +289,7 @@ PAPER_SETTINGS = {
     "rival_evidence": False,
     "doubt_under_noise": False,
     "vouched_moves": False,
+    "vouched_outcomes": False,
     "own_line_only": False,
     "off_line_slips": False,
     "blocked_destinations": False,
