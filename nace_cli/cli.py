@@ -147,6 +147,9 @@ _OPTIONS: dict[str, object] = {
         "With --agent-persists: a value never walked into counts as a cell not seen yet."),
     "stays_unless_placed": (
         "With --agent-persists: a step that puts the agent nowhere known leaves it in place."),
+    "borrowed_loads": (
+        "Foresee, unsure, an action with no rule under what the agent carries by its rules "
+        "under another load."),
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (

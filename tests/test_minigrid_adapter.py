@@ -424,3 +424,19 @@ def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns
     cheap, plain = run(True), run(False)
     assert len(cheap.episodes) > len(plain.episodes)
     assert run_figure(cheap) > 0.94 > run_figure(plain)
+
+
+def test_a_key_of_a_colour_never_carried_does_not_leave_the_agent_unable_to_move_with_it():
+    """UnlockPickup's key has a colour of its own in each episode. In run 2's eleventh
+    episode the agent carried a yellow key for the first time and had no rule for moving with
+    it, so no plan could take a step with it: it put the key down and walked round the room
+    until the episode's time ran out. Foreseeing moves under a new load by those under
+    another, unsure (``borrowed_loads``), it goes and tries them, and finishes its episodes."""
+    def run(borrowed: bool):
+        settings = EvalSettings("minigrid:MiniGrid-UnlockPickup-v0", timesteps=1000, runs=1,
+                                seed=2, config=AgentConfig(borrowed_loads=borrowed))
+        return evaluate_run(settings, 1)
+    borrowed, without = run(True), run(False)
+    assert run_figure(borrowed) > 0.9 > 0.8 > run_figure(without)
+    assert max(e.length for e in without.episodes) >= 250  # one episode timed out
+    assert max(e.length for e in borrowed.episodes) < 250

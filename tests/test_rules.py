@@ -999,3 +999,22 @@ def test_of_equally_short_plans_a_wary_search_keeps_away_from_what_a_slip_could_
             for state in states[:-1] for col in range(7)
             if rows_of(belief, state)[3][col] == "x"))
     assert beside_fences[0] > 0 and beside_fences[1] == 0
+
+
+@pytest.mark.parametrize("borrowed", [True, False])
+def test_a_step_with_a_load_never_carried_is_foreseen_unsure_by_the_rules_of_another(borrowed):
+    # the agent has only ever stepped right empty-handed; now it carries something (a key of
+    # a colour never carried): with ``borrowed_loads`` the step is foreseen as it goes
+    # empty-handed, as likely as not, so it is worth trying; without, nothing foresees it
+    belief = corridor("o x  o")
+    predictor, start = predictor_for(belief, [STEP_RIGHT, LEAVE_FROM_FLOOR],
+                                     borrowed_loads=borrowed)
+    carrying = predictor.predict(start.cells, start.anchors, (3,), "right")
+    if not borrowed:
+        assert carrying is None
+        return
+    assert carrying.certainty == pytest.approx(0.5)
+    assert carrying.inventory == (3,)  # what another load's rules say of the values is not said
+    assert rows_of(belief, carrying)[1] == "o  x o"
+    empty_handed = predictor.predict(start.cells, start.anchors, (), "right")
+    assert empty_handed.certainty == 1.0 and rows_of(belief, empty_handed)[1] == "o  x o"

@@ -418,7 +418,8 @@ class NaceAgent:
                                     compiled_parts=self._compiled[1],
                                     encounters_in_the_way=config.encounters_in_the_way,
                                     walked_into=walked_into,
-                                    stays_unless_placed=config.stays_unless_placed)
+                                    stays_unless_placed=config.stays_unless_placed,
+                                    borrowed_loads=config.borrowed_loads)
         return self._predictor
 
     def _objective_codes(self) -> Optional[tuple[int, int, int]]:

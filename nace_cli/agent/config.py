@@ -73,6 +73,11 @@ class AgentConfig:
     the wall), is foreseen to leave it where it was. The environment always has the agent
     somewhere, so a state without it is never what happens; a step into the wall then
     foresees what it does, and a slip that went as one is explained as one."""
+    borrowed_loads: bool = True
+    """An action with no rule yet under what the agent carries (a key of a colour never
+    carried before) is foreseen by its rules under the load it has the most rules for, but
+    unsure: no more certain than ``BORROWED_CERTAINTY`` (0.5), and saying nothing of the
+    values. So the agent goes and tries it, instead of being unable to plan any step of it."""
     shared_turns: bool = True
     """With ``rotations``: a step weighs a rule's quarter turns with it, since they are the same
     claim made facing another way. Otherwise each turn waits for steps of its own action, and
@@ -263,6 +268,7 @@ PAPER_SETTINGS = {
     "agent_persists": False,
     "untried_arrivals": False,
     "stays_unless_placed": False,
+    "borrowed_loads": False,
     "deep_searches": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,

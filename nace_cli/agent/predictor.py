@@ -30,6 +30,9 @@ MEMO_LIMIT = 20_000
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 STILL = object()
+BORROWED_CERTAINTY = 0.5
+"""The most certain a prediction made with the rules of another load can be: as likely to
+hold as not, so that the agent goes and tries the action under its new load."""
 """What ``predict_anew`` gives, when asked, where the rules foresee for certain that nothing
 changes (:meth:`Predictor.foresees_nothing`)."""
 
@@ -205,7 +208,8 @@ class Predictor:
                  compiled_parts: Optional[dict] = None,
                  encounters_in_the_way: bool = False,
                  walked_into: Optional[frozenset] = None,
-                 stays_unless_placed: bool = False) -> None:
+                 stays_unless_placed: bool = False,
+                 borrowed_loads: bool = False) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
@@ -256,6 +260,10 @@ class Predictor:
         self.walked_into = walked_into if agent_persists else None
         """With ``agent_persists``, where given: the values the agent has moved toward."""
         self.stays_unless_placed = stays_unless_placed and agent_persists
+        self.borrowed_loads = borrowed_loads
+        """Whether an action with no rule under what the agent carries is foreseen, unsure, by
+        its rules under the load it has the most rules for (:meth:`_donor`)."""
+        self._donors: dict[tuple[str, tuple[int, ...]], Optional[dict]] = {}
         """Whether a prediction that loses the agent, where no rule would put it into a cell
         untried, keeps it where it was (the rules still say how sure of the step they are)."""
         self.encounter_code = self_code if encounter_curiosity else None
@@ -355,8 +363,12 @@ class Predictor:
         """``predict``, made afresh: neither looked up nor remembered (the search keeps a
         state's row of remembered predictions itself, :meth:`row`)."""
         by_code = self.groups.get((action, inventory))
+        borrowed = False
         if not by_code:
-            return None
+            by_code = self._donor(action, inventory) if self.borrowed_loads else None
+            if not by_code:
+                return None
+            borrowed = True
         group_of = by_code.get
         cache = self.cache
         positional = self.positional
@@ -399,6 +411,8 @@ class Predictor:
         new = bytearray(cells)
         changed = []
         certainty = 1.0
+        if borrowed:  # what another load's rules say of the values is not said of this one
+            certainty, claim = BORROWED_CERTAINTY, None
         for cell, chosen in best.items():
             say = chosen[2]
             if say is not None and say < certainty:
@@ -446,6 +460,17 @@ class Predictor:
             self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
+
+    def _donor(self, action: str, inventory: tuple[int, ...]) -> Optional[dict]:
+        """With ``borrowed_loads``: the rules of ``action`` under the load it has the most
+        rules for, to foresee it under ``inventory``, for which it has none (a key of a
+        colour never carried before); None where it has rules under no load."""
+        key = (action, inventory)
+        if key not in self._donors:
+            loads = [(sum(len(group.entries) for group in by_code.values()), by_code)
+                     for (other, _), by_code in self.groups.items() if other == action]
+            self._donors[key] = max(loads, key=lambda load: load[0])[1] if loads else None
+        return self._donors[key]
 
     def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
         """Whether a changed cell completes the objective (the predictor has one)."""
