@@ -368,7 +368,7 @@ def test_a_slip_into_the_wall_beside_the_food_does_not_teach_that_the_food_block
     food with a wall beyond keeps it where it is; it ate once in 255 steps. With
     ``stays_unless_placed`` the step up foresees the agent staying, the slip is explained,
     and the food keeps being eaten. (The slip mechanisms that came later are left off: they
-    take the run another way before step 36.)"""
+    take this run another way, and it is this run's step 36 that the test is about.)"""
     config = AgentConfig(stays_unless_placed=stays, slips_excuse=False, vouched_outcomes=False)
     env, agent = prepare(resolve_level("food-with-cat"), config, seed=1, slippery=0.1)
     score = run(env, agent, 50, seed=1).score

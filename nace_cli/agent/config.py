@@ -182,10 +182,12 @@ class AgentConfig:
     the wall, a pick-up) can be slips that look like the action asked for."""
     vouched_outcomes: bool = True
     """With ``vouched_moves``: a rule made or confirmed on a step that no slip could have
-    brought about is relied on from then on too: every other action is foreseen for certain
-    to have left the agent elsewhere, or to have changed the values otherwise. A bump into
-    the wall in the open, where any other move would have moved the agent, was the bump
-    asked for; in a corner, where a slip to the other wall looks the same, it may not be."""
+    brought about is relied on from then on too: every other action is foreseen, by rules
+    that match in full where it would have left the agent (however often they have come
+    true), to have left it elsewhere, or to have changed the values otherwise, or for certain
+    to change nothing where something changed. A bump into the wall in the open, where any
+    other move would have moved the agent, was the bump asked for; in a corner, where a slip
+    to the other wall looks the same, it may not be."""
     slips_by_moves: bool = True
     """With ``explain_slips``, once a slip has been seen: a step that moved the agent as
     another action usually does, and as the chosen action does less than half of the times

@@ -30,11 +30,11 @@ MEMO_LIMIT = 20_000
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 STILL = object()
+"""What ``predict_anew`` gives, when asked, where the rules foresee for certain that nothing
+changes (:meth:`Predictor.foresees_nothing`)."""
 BORROWED_CERTAINTY = 0.5
 """The most certain a prediction made with the rules of another load can be: as likely to
 hold as not, so that the agent goes and tries the action under its new load."""
-"""What ``predict_anew`` gives, when asked, where the rules foresee for certain that nothing
-changes (:meth:`Predictor.foresees_nothing`)."""
 
 
 @dataclass(frozen=True)
@@ -260,12 +260,12 @@ class Predictor:
         self.walked_into = walked_into if agent_persists else None
         """With ``agent_persists``, where given: the values the agent has moved toward."""
         self.stays_unless_placed = stays_unless_placed and agent_persists
+        """Whether a prediction that loses the agent, where no rule would put it into a cell
+        untried, keeps it where it was (the rules still say how sure of the step they are)."""
         self.borrowed_loads = borrowed_loads
         """Whether an action with no rule under what the agent carries is foreseen, unsure, by
         its rules under the load it has the most rules for (:meth:`_donor`)."""
         self._donors: dict[tuple[str, tuple[int, ...]], Optional[dict]] = {}
-        """Whether a prediction that loses the agent, where no rule would put it into a cell
-        untried, keeps it where it was (the rules still say how sure of the step they are)."""
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
