@@ -223,12 +223,8 @@ class NaceAgent:
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor())
-            if self.config.vouched_moves and learning and (
-                    (way is not None and shift == way) or (
-                        self.config.vouched_outcomes and self._slips > 0 and
-                        decided_with is not None and
-                        self._no_slip_looks_so(step, decided_with[1], decided_with[2],
-                                               was_at, observation.agent))):
+            if self.config.vouched_moves and learning and \
+                    self._no_slip_made(step, way, shift, decided_with, was_at, observation.agent):
                 done = self.knowledge.last_step
                 self._vouched.update(done.made, done.confirmed, done.relied)
         else:
@@ -285,14 +281,22 @@ class NaceAgent:
         return self._moved_as_another(step.action, shift) if self.config.slips_by_moves \
             else None
 
-    def _no_slip_looks_so(self, step: StepChanges, predictor: Predictor, start: Prediction,
-                          was_at: tuple[int, int], now_at: tuple[int, int]) -> bool:
-        """Whether no slip could have brought the step about: every other action is foreseen,
-        by rules that match in full where it would have left the agent, to have left it
-        elsewhere than it is seen (up into the wall, where a slip to any other move would
-        have moved the agent), or to have changed the values otherwise, or for certain to
-        change nothing where something changed. How often those rules have come true does
-        not matter here: a slip to that action would still most likely have shown."""
+    def _no_slip_made(self, step: StepChanges, way: Optional[tuple[int, int]],
+                      shift: tuple[int, int], decided_with: Optional[tuple],
+                      was_at: tuple[int, int], now_at: tuple[int, int]) -> bool:
+        """Whether no slip could have brought the step about: it moved the agent the ``way``
+        its action is named after (``vouched_moves``), or, with ``vouched_outcomes`` once
+        slips have been seen, every other action is foreseen, by rules that match in full
+        where it would have left the agent, to have left it elsewhere than it is seen (up
+        into the wall, where a slip to any other move would have moved the agent), or to
+        have changed the values otherwise, or for certain to change nothing where something
+        changed. How often those rules have come true does not matter here: a slip to that
+        action would still most likely have shown."""
+        if way is not None and shift == way:
+            return True
+        if not self.config.vouched_outcomes or self._slips == 0 or decided_with is None:
+            return False
+        _, predictor, start = decided_with
         before, after = self.belief.flat(was_at), self.belief.flat(now_at)
         seen = step.after.ravel()
         for other in self.spec.actions:

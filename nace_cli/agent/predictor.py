@@ -265,7 +265,7 @@ class Predictor:
         self.borrowed_loads = borrowed_loads
         """Whether an action with no rule under what the agent carries is foreseen, unsure, by
         its rules under the load it has the most rules for (:meth:`_donor`)."""
-        self._donors: dict[tuple[str, tuple[int, ...]], Optional[dict]] = {}
+        self._donors: dict[str, Optional[dict]] = {}
         self.encounter_code = self_code if encounter_curiosity else None
         """With encounter curiosity: a rule not about the agent still counts toward the
         certainty where the agent stands on one of the cells it reads."""
@@ -465,12 +465,11 @@ class Predictor:
         """With ``borrowed_loads``: the rules of ``action`` under the load it has the most
         rules for, to foresee it under ``inventory``, for which it has none (a key of a
         colour never carried before); None where it has rules under no load."""
-        key = (action, inventory)
-        if key not in self._donors:
+        if action not in self._donors:  # the same for every load it has no rule under
             loads = [(sum(len(group.entries) for group in by_code.values()), by_code)
                      for (other, _), by_code in self.groups.items() if other == action]
-            self._donors[key] = max(loads, key=lambda load: load[0])[1] if loads else None
-        return self._donors[key]
+            self._donors[action] = max(loads, key=lambda load: load[0])[1] if loads else None
+        return self._donors[action]
 
     def _objective_met(self, cells: bytearray, changed: list[int]) -> bool:
         """Whether a changed cell completes the objective (the predictor has one)."""
