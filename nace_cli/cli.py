@@ -125,6 +125,9 @@ _OPTIONS: dict[str, object] = {
     "deep_searches": (
         "Search again with --deep-factor times the budget before exploring, where the search "
         "ran out of it with nothing found, where the world does not move by itself."),
+    "deep_past_strands": (
+        "With --deep-searches: search deeper also where the only gain found strands another "
+        "object."),
     "deep_in_moving_worlds": (
         "With --deep-searches: search deeper also where the world moves by itself (a cat)."),
     "deep_factor": (int, typer.Option(AgentConfig.deep_factor, min=1,
@@ -162,6 +165,9 @@ _OPTIONS: dict[str, object] = {
     "spare_other_gains": (
         "With --cautious-experiments: make a gain that leaves another object with no gain in "
         "reach only where there is no other."),
+    "shared_targets": (
+        "With --spare-other-gains: also where it leaves the other objects fewer gains to "
+        "share between them (two boxes, one target)."),
     "brief_objectives": (
         "Learn from a step foreseen to meet the objective as foreseen where the objective "
         "is: the level takes it away, not the action."),

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from nace_cli.agent.agent import NaceAgent
-from nace_cli.agent.caution import Caution
+from nace_cli.agent.caution import Caution, most_matched
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.predictor import Prediction
 from nace_cli.runner import AgentRun
@@ -37,11 +37,11 @@ def scripted(level_text: str, actions: str, **settings) -> tuple[NaceAgent, Agen
     return agent, stepper
 
 
-def score_of(level_text: str, steps: int = 300, **settings) -> int:
-    """The score of a run of the agent, seed 1, on the level."""
+def score_of(level_text: str, steps: int = 300, seed: int = 1, **settings) -> int:
+    """The score of a run of the agent on the level."""
     world = GridWorld(parse_level(level_text))
-    agent = NaceAgent(world.spec, AgentConfig(**settings), seed=1)
-    stepper = AgentRun(world, agent, seed=1)
+    agent = NaceAgent(world.spec, AgentConfig(**settings), seed=seed)
+    stepper = AgentRun(world, agent, seed=seed)
     stepper.run(steps)
     return stepper.finish().score
 
@@ -375,6 +375,17 @@ def test_a_box_is_not_placed_on_the_one_target_another_box_can_still_reach():
     assert spared >= 10  # the room cleared, and the next one begun
 
 
+def test_a_gain_that_strands_waits_for_a_deeper_search_that_finds_one_that_does_not():
+    """The same map, agent seed 2: the only gain the search finds places a box on the target
+    the box by the wall needs (step 87). A search with eight times the budget
+    (``deep_past_strands``) finds a gain that strands nothing, and the room is cleared by
+    step 162. Without it, the fifth box is placed on that target at step 123, and the run
+    stays at 5."""
+    level = generate("sokoban", 24, 12, 6)
+    assert score_of(level, steps=180, seed=2) >= 7
+    assert score_of(level, steps=180, seed=2, deep_past_strands=False) <= 5
+
+
 CUP_ROOM = """name: cup-room
 objective: cup above table
 map:
@@ -403,3 +414,68 @@ def test_a_cup_the_level_takes_away_once_on_the_table_does_not_teach_that_swaps_
     assert stepper.finish().objectives == 1
     assert agent.last_decision.expected.objective  # the agent foresaw the placement
     assert (swaps_that_empty(agent) == []) is brief
+
+
+SHARED_ROOM = """name: one target for two boxes
+map:
+oooooooooooo
+o          o
+o          o
+o          o
+o x # =    o
+o          o
+oooooooooooo
+"""
+
+SHARED_LAYOUT = [  # box A in the top row, B below the targets, C against the right wall
+    "oooooooooooo",
+    "o==    #  =o",
+    "o #       #o",
+    "o x        o",
+    "o          o",
+    "o          o",
+    "oooooooooooo",
+]
+
+
+def laid_out(agent: NaceAgent, rows: list[str]) -> Prediction:
+    """A state of the agent's map with ``rows`` written over it (glyphs it has seen)."""
+    predictor, start = agent.model()
+    codes, belief = agent.codebook.codes, agent.belief
+    cells = bytearray(start.cells)
+    for r, row in enumerate(rows):
+        for c, glyph in enumerate(row):
+            cells[belief.flat((r, c))] = codes[glyph]
+    anchors = tuple(i for i, code in enumerate(cells) if code in predictor.focus_codes)
+    return Prediction(bytes(cells), anchors, start.inventory, 1.0, 0.0, False)
+
+
+def test_most_matched_gives_each_object_a_cell_of_its_own():
+    assert most_matched([]) == 0
+    assert most_matched([frozenset({1}), frozenset({1})]) == 1
+    assert most_matched([frozenset({1, 2}), frozenset({1})]) == 2  # the first moves over
+    assert most_matched([frozenset(), frozenset({3}), frozenset({3, 4}), frozenset({4})]) == 2
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_a_box_placed_where_two_others_are_left_one_target_between_them_strands(shared):
+    """Box B pushed up onto the near target leaves box A, in the top row, only the far
+    target, which box C against the right wall can reach too: each still has a gain in reach,
+    but only one of them can be placed. With ``shared_targets`` that gain strands; without,
+    only a box left with no gain at all does."""
+    agent, stepper = scripted(SHARED_ROOM, "dulrrrr", shared_targets=shared)
+    assert stepper.score == 1  # the box pushed once in the open, then onto its target
+    predictor, _ = agent.model()
+    caution = agent.caution(predictor)
+    assert isinstance(caution, Caution)
+    before = laid_out(agent, SHARED_LAYOUT)
+    up = predictor.predict(before.cells, before.anchors, before.inventory, "up")
+    assert up is not None and up.desired
+    assert agent.belief.rows(up.cells)[1][:3] == "o=*"
+    assert caution.strands(before, up) is shared
+    # pushed left first, B can go onto the far-left target: that strands nothing
+    aside = laid_out(agent, [SHARED_LAYOUT[0], SHARED_LAYOUT[1], "o#        #o",
+                             "ox         o", *SHARED_LAYOUT[4:]])
+    into_corner = predictor.predict(aside.cells, aside.anchors, aside.inventory, "up")
+    assert into_corner is not None and into_corner.desired
+    assert not caution.strands(aside, into_corner)

@@ -659,24 +659,30 @@ class NaceAgent:
             bold = self._plans(predictor, start, age, None, orders)
             if self._worth_following(bold):
                 found = bold
-        if config.deep_searches and found.cut and not self._worth_following(found):
+        if config.deep_searches and found.cut and (
+                not self._worth_following(found) or
+                (found.stranding and config.deep_past_strands)):
             found = self._deeper(found, predictor, start, age, caution, orders)
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
         elif behaviour == "ACHIEVE":
-            plan = self._keep_achieving(plan, predictor, start)
+            plan = self._keep_achieving(
+                plan, predictor, start,
+                caution.strands if caution is not None and config.spare_other_gains and
+                config.deep_past_strands and not found.stranding else None)
         return behaviour, plan, found.states
 
     def _plans(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
                caution: Optional[Caution], orders: Optional[dict],
-               scale: int = 1) -> SearchResult:
+               scale: int = 1, bold: bool = False) -> SearchResult:
         """One search from ``start``, with ``caution``'s checks where given and ``scale``
-        times the budget."""
+        times the budget; ``bold``: every check but whether a gain strands another object."""
         config = self.config
         return search(predictor, start, self.spec.actions, age, config.horizon,
                       config.queue_bound * scale, config.max_states * scale, self.loss_steps(),
-                      caution.allows if caution is not None else None, orders, self._previous,
+                      caution.allows if caution is not None and not bold else None, orders,
+                      self._previous,
                       caution.contact if caution is not None and config.wary_experiments
                       else None, config.wary_of_slips and self._slips > 0,
                       config.curiosity_ceiling if config.wary_pushes else None,
@@ -705,9 +711,16 @@ class NaceAgent:
                 self._steps - self._deep_failed[1] < config.deep_wait:
             return found
         deep = self._plans(predictor, start, age, caution, orders, config.deep_factor)
-        if self._worth_following(deep):
+        if self._worth_following(deep) and not (found.stranding and deep.stranding):
             self._deep_failed = None
             return deep
+        if found.stranding and caution is not None:
+            # no gain that strands nothing, by steps that can all be undone: one may need a
+            # push nothing takes back on the way (a box against a wall, then onto its target)
+            bold = self._plans(predictor, start, age, caution, orders, bold=True)
+            if bold.achieve is not None and not bold.stranding:
+                self._deep_failed = None
+                return bold
         self._deep_failed = (rules, self._steps)
         return found
 
@@ -740,7 +753,7 @@ class NaceAgent:
             kept = self._verdicts = (predictor, basis, Verdicts())
         return Caution(predictor, moves, self._stand_on, floor, self._met, self._inside,
                        kept[2], self._changing if self.config.wary_pushes else (),
-                       self._changing)
+                       self._changing, self.config.shared_targets)
 
     def _floor(self) -> Optional[int]:
         """The code of what the agent most often leaves behind where it stood; None before
@@ -777,16 +790,26 @@ class NaceAgent:
             return None
         return last.plan[1:]
 
-    def _keep_achieving(self, plan: Plan, predictor: Predictor, start: Prediction) -> Plan:
+    def _keep_achieving(self, plan: Plan, predictor: Predictor, start: Prediction,
+                        strands: Optional[Callable[[Prediction, Prediction], bool]] = None
+                        ) -> Plan:
         """Go on with the last plan to a gain while it still gets there certainly and no later
         than the new one: between two equally short ways the first found can change with
         every step (a cat walking beside them), and switching each step walks in circles.
-        (A rest that gained before its end would be longer than the new plan.)"""
+        (A rest that gained before its end would be longer than the new plan.) With
+        ``strands`` (the new plan strands no other object): not where the last plan's gain
+        strands one, as the search now sees it."""
         rest = self._rest_of_last("ACHIEVE")
         if rest is None or len(rest) > len(plan.actions) or rest == plan.actions:
             return plan
         final = _follow(predictor, start, rest)
-        return Plan(rest, final, final.reward) if final is not None and final.desired else plan
+        if final is None or not final.desired:
+            return plan
+        if strands is not None:
+            before = _follow(predictor, start, rest[:-1]) if len(rest) > 1 else start
+            if before is not None and strands(before, final):
+                return plan
+        return Plan(rest, final, final.reward)
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
                      start: Prediction) -> tuple[str, Optional[Plan]]:

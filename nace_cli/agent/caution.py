@@ -69,10 +69,12 @@ class Caution:
                  stand_on: Iterable[int], floor: int, met: Iterable[int] = (),
                  inside: Optional[bytes] = None,
                  verdicts: Optional[Verdicts] = None,
-                 changing: Iterable[int] = (), seen_changing: Iterable[int] = ()) -> None:
+                 changing: Iterable[int] = (), seen_changing: Iterable[int] = (),
+                 shared_targets: bool = False) -> None:
         """``verdicts``, where given, are those of an earlier caution with the same predictor,
         moves, cells to stand on and floor (:meth:`verdict_basis`): kept, they spare it
-        the checks the searches of earlier steps made."""
+        the checks the searches of earlier steps made. ``shared_targets``: see
+        :meth:`strands`."""
         self.predictor = predictor
         width = predictor.width
         self.moves = tuple((action, dr * width + dc) for action, (dr, dc) in moves.items())
@@ -95,6 +97,7 @@ class Caution:
         self.seen_changing = frozenset(seen_changing) - self.not_objects
         """Values seen to change, whatever ``changing`` holds: the kinds of object a gain
         can leave with no gain in reach (:meth:`strands`)."""
+        self.shared_targets = shared_targets
         self.inside = inside
         """Which flat cells lie inside the map (1) rather than in its padding (0); none
         given: all of them."""
@@ -199,7 +202,7 @@ class Caution:
         verdict = self.verdicts.get(key)
         if verdict is not None:
             return verdict
-        verdict = any(to == origin for to, _ in self._ways(
+        verdict = any(to == origin for to, _, _ in self._ways(
             with_object, others, state.inventory, code, target, UNDO_POSITIONS))
         if len(self.verdicts) >= VERDICT_LIMIT:
             self.verdicts.clear()
@@ -219,13 +222,14 @@ class Caution:
         return bytes(cells), others, cells[cell]
 
     def _ways(self, with_object: bytes, others: tuple[int, ...], inventory: tuple[int, ...],
-              code: int, cell: int, limit: int) -> Iterator[tuple[int, bool]]:
+              code: int, cell: int, limit: int) -> Iterator[tuple[int, bool, int]]:
         """Breadth first from ``cell``, the pushes the agent's rules foresee for the object
         ``code`` there on ``with_object`` (a map without the agent), each the agent stepping
         into it from a cell it could stand on, while fewer than ``limit`` cells are reached:
-        each push's :meth:`_push`. Where each push takes the object depends only on the map
-        it is tried on without the object, so every check on one such map (another state of
-        a search where only the agent and this object have moved) looks its pushes up."""
+        each push's :meth:`_push`, and the cell it pushes the object into. Where each push
+        takes the object depends only on the map it is tried on without the object, so every
+        check on one such map (another state of a search where only the agent and this
+        object have moved) looks its pushes up."""
         floor_map = with_object[:cell] + bytes((self.floor,)) + with_object[cell + 1:]
         pushes = self._pushes(floor_map, others, inventory, code)
         reached = {cell}
@@ -240,8 +244,8 @@ class Caution:
                 if known is None:
                     known = pushes[at, action] = self._push(floor_map, others, inventory,
                                                             code, at, stand, action)
-                yield known
                 to = known[0]
+                yield to, known[1], at + step
                 if to >= 0 and to not in reached:
                     reached.add(to)
                     queue.append(to)
@@ -283,7 +287,12 @@ class Caution:
         """Whether the gain from ``before`` to ``after`` leaves another object of the kind
         it moves with no gain in reach that it had before: the step makes something new
         (a box placed on its target), and some other object of that kind could be pushed
-        to a gain in ``before`` but not in ``after`` (:meth:`_gains`)."""
+        to a gain in ``before`` but not in ``after`` (:meth:`_gains`).
+
+        With ``shared_targets``, also where the other objects of that kind, each pushed to a
+        gain at a cell of its own, can make fewer gains in ``after`` than in ``before``: each
+        of two boxes may still reach the one target left, but only one of them can be placed
+        on it (:meth:`_gain_cells`, :func:`most_matched`)."""
         old, new = before.cells, after.cells
         not_objects = self.not_objects
         moved = {old[cell] for cell in after.changed
@@ -293,12 +302,21 @@ class Caution:
             return False  # nothing moved that was seen to change, or nothing made
         touched = set(after.changed)
         for code in moved:
+            others = []
             start = old.find(code)
             while start >= 0:
-                if start not in touched and new[start] == code and \
-                        self._gains(before, start) and not self._gains(after, start):
-                    return True
+                if start not in touched and new[start] == code:
+                    others.append(start)
                 start = old.find(code, start + 1)
+            if self.shared_targets and len(others) > 1:
+                ahead = [self._gain_cells(before, cell) for cell in others]
+                left = [self._gain_cells(after, cell) for cell in others]
+                if any(had and not has for had, has in zip(ahead, left)) or \
+                        most_matched(left) < most_matched(ahead):
+                    return True
+            elif any(self._gains(before, cell) and not self._gains(after, cell)
+                     for cell in others):
+                return True
         return False
 
     def _gains(self, state: Prediction, cell: int) -> bool:
@@ -306,5 +324,28 @@ class Caution:
         the object at ``cell`` from a cell it could stand on, bring it to a push that is a
         certain gain (within :data:`GAIN_POSITIONS` cells of its way)."""
         with_object, others, code = self._bare(state, cell)
-        return any(gain for _, gain in self._ways(with_object, others, state.inventory, code,
-                                                  cell, GAIN_POSITIONS))
+        return any(gain for _, gain, _ in self._ways(with_object, others, state.inventory,
+                                                     code, cell, GAIN_POSITIONS))
+
+    def _gain_cells(self, state: Prediction, cell: int) -> frozenset[int]:
+        """The cells that pushes of the object at ``cell`` into them are certain gains, of
+        the pushes :meth:`_gains` looks at (a box's targets within its reach)."""
+        with_object, others, code = self._bare(state, cell)
+        return frozenset(into for _, gain, into in self._ways(
+            with_object, others, state.inventory, code, cell, GAIN_POSITIONS) if gain)
+
+
+def most_matched(options: list[frozenset[int]]) -> int:
+    """The most of the objects that can each be given a cell of its own from its
+    ``options`` (a largest matching, by augmenting paths)."""
+    owner: dict[int, int] = {}
+
+    def place(taker: int, tried: set[int]) -> bool:
+        for cell in options[taker]:
+            if cell not in tried:
+                tried.add(cell)
+                if cell not in owner or place(owner[cell], tried):
+                    owner[cell] = taker
+                    return True
+        return False
+    return sum(place(taker, set()) for taker in range(len(options)))

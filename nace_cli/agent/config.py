@@ -23,6 +23,13 @@ class AgentConfig:
     wide room, a swap at a time, takes more states than ``max_states``. A deeper search that
     finds nothing either is not made again until the rules change, or ``deep_wait`` steps
     on. None is made where the world moves by itself (``deep_in_moving_worlds``)."""
+    deep_past_strands: bool = True
+    """With ``deep_searches`` and ``spare_other_gains``: a search whose only gain strands
+    another object, and that ran out of budget, is made again deeper too, for a gain that
+    strands none (a box brought round to the far target, so that the box that can reach only
+    the near one keeps it); failing that, without the undo checks, since the way there may
+    need a push that cannot be undone. And the rest of the last plan to a gain is not kept in
+    place of a new plan where its gain strands and the new plan's does not."""
     deep_in_moving_worlds: bool = False
     """With ``deep_searches``: search deeper even where the agent's rules foresee the world
     change by itself (a cat walking). There every state of a search is new, and the states
@@ -112,6 +119,11 @@ class AgentConfig:
     with no gain in reach, where it had one before, is planned only where the search finds
     no other gain (a box pushed onto the one target that a box against the wall could still
     reach)."""
+    shared_targets: bool = True
+    """With ``spare_other_gains``: a gain that makes something new where it is made (a box
+    placed on a target) also strands where the other objects of its kind, each sent to a
+    gain of its own, can make fewer gains after it than before: two boxes left with one
+    target between them, though each alone could still reach it."""
     brief_objectives: bool = True
     """A step foreseen to bring about the level's objective, where all else went as foreseen,
     is learned from as foreseen at the objective's cells: once made, the arrangement is the
@@ -272,12 +284,14 @@ PAPER_SETTINGS = {
     "stays_unless_placed": False,
     "borrowed_loads": False,
     "deep_searches": False,
+    "deep_past_strands": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,
     "wary_experiments": False,
     "wary_pushes": False,
     "spare_other_gains": False,
+    "shared_targets": False,
     "brief_objectives": False,
     "behind_blockers": False,
     "kin_behind_blockers": False,

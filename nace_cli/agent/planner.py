@@ -43,6 +43,9 @@ class SearchResult:
     states: int = 0
     cut: bool = False
     """Whether the budget (``max_states`` or ``queue_bound``) left states unsearched."""
+    stranding: bool = False
+    """Whether ``achieve`` is a gain that ``strands`` said leaves another object with no gain
+    in reach, planned for want of another."""
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
@@ -151,6 +154,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                                 continue  # another gain may leave every other one in reach
                         elif stranding is not None and result.achieve is None:
                             result.achieve = stranding  # asked enough: the first gain found
+                            result.stranding = True
                             return _achieved(result, predictor, start, actions, met_loss,
                                              loss_steps, queue_bound, max_states, len(seen))
                     result.achieve = Plan(path + (action,), predicted, predicted.reward)
@@ -200,8 +204,10 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     waiting[key] = [len(plan_actions), risk, plan_actions]
             else:
                 result.cut = True
+    result.cut = result.cut or bool(queue)
     if result.achieve is None and stranding is not None:
         result.achieve = stranding  # no other gain found
+        result.stranding = True
     if result.achieve is not None:  # found by a wary search, or one that strands
         return _achieved(result, predictor, start, actions, met_loss, loss_steps, queue_bound,
                          max_states, len(seen))
@@ -211,7 +217,6 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
         elif calm is not None:
             result.curious = calm  # another experiment, one that loses nothing
     result.states = len(seen)
-    result.cut = result.cut or bool(queue)
     return result
 
 
