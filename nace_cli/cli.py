@@ -58,17 +58,34 @@ def reports_errors(command: Callable) -> Callable:
 @reports_errors
 def levels_command() -> None:
     """List the shipped levels: name, size, objects and description."""
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title="Shipped levels", title_justify="left")
-    for column in ("name", "size", "objects", "description"):
-        table.add_column(column, overflow="fold")
+    rows = [("name", "size", "objects", "description")]
     for name in shipped_level_names():
         level = resolve_level(name)
         objects = ", ".join(kind for kind in level.object_names() if kind not in ("free", "agent"))
-        table.add_row(name, f"{level.width} x {level.height}", objects, level.description)
-    Console().print(table)
+        rows.append((name, f"{level.width} x {level.height}", objects, level.description))
+    # plain text, not a Rich table: importing Rich takes longer than the rest of the command
+    for line in text_table(rows, shutil.get_terminal_size((100, 24)).columns):
+        print(line)
+
+
+def text_table(rows: list[tuple[str, ...]], width: int, widest: int = 30) -> list[str]:
+    """``rows`` (the first the column names) as lines of aligned columns, a rule under the
+    names. A column is at most ``widest`` characters wide, the last one what is left of
+    ``width`` (at least 20); longer cells wrap within their column."""
+    import textwrap
+
+    widths = [min(widest, max(len(row[column]) for row in rows))
+              for column in range(len(rows[0]) - 1)]
+    widths.append(max(20, width - 1 - sum(widths) - 2 * len(widths)))
+    lines = []
+    for number, row in enumerate(rows):
+        cells = [textwrap.wrap(cell, size) or [""] for cell, size in zip(row, widths)]
+        for depth in range(max(len(cell) for cell in cells)):
+            lines.append("  ".join((cell[depth] if depth < len(cell) else "").ljust(size)
+                                   for cell, size in zip(cells, widths)).rstrip())
+        if number == 0:
+            lines.append("-" * (sum(widths) + 2 * (len(widths) - 1)))
+    return lines
 
 
 @app.command("play")

@@ -379,3 +379,26 @@ def test_paper_runs_the_papers_agent(nace, tmp_path):
     default = nace("run", "food", "--steps", "120", "--seed", "1", "--json", "--horizon", "60",
                    "--no-save")
     assert json.loads(default.stdout)["behaviours"] != json.loads(result.stdout)["behaviours"]
+
+
+def test_levels_lists_every_shipped_level_in_aligned_columns(nace):
+    lines = nace("levels").stdout.splitlines()
+    header = lines[0]
+    assert header.split() == ["name", "size", "objects", "description"]
+    assert set(lines[1]) == {"-"}
+    row = next(line for line in lines if line.startswith("food-with-cat "))
+    assert row.index("12 x 7") == header.index("size")
+    assert row.index("wall") == header.index("objects")
+    names = {line.split()[0] for line in lines[2:] if line and not line.startswith(" ")}
+    assert {"food", "soccer", "sokoban", "orchard", "maze"} <= names
+
+
+def test_a_text_table_wraps_long_cells_within_their_columns():
+    from nace_cli.cli import text_table
+
+    lines = text_table([("a", "b"), ("one two three four", "x " * 15)], width=30, widest=8)
+    assert lines[0] == "a         b"
+    assert lines[2] == "one two   x x x x x x x x x x"  # the last column gets what is left
+    assert lines[3] == "three     x x x x x"
+    assert lines[4] == "four"
+    assert all(len(line) <= 30 for line in lines)

@@ -25,9 +25,11 @@ def test_world_agent_and_evaluation_import_no_ui_and_no_minigrid():
 def test_the_command_line_starts_without_the_agent():
     """`nace levels` and `--help` answer without loading numpy, the agent, the live view or the
     evaluation: each command imports what it needs when it runs. Nor pydantic, which Typer
-    0.29 and later import on every command (pyproject.toml keeps Typer below it)."""
-    heavy = ("numpy", "pydantic", "nace_cli.agent.agent", "nace_cli.agent.hypothesizer", "nace_cli.runner",
-             "nace_cli.study.evaluation", "nace_cli.ui.live", "rich.live", "rich.progress")
+    0.29 and later import on every command (pyproject.toml keeps Typer below it), nor Rich's
+    console, which takes longer to import than the rest of `nace levels` takes to run."""
+    heavy = ("numpy", "pydantic", "nace_cli.agent.agent", "nace_cli.agent.hypothesizer",
+             "nace_cli.runner", "nace_cli.study.evaluation", "nace_cli.ui.live", "rich.live",
+             "rich.progress", "rich.console")
     code = ("import sys\nfrom nace_cli.cli import main\n"
             "try:\n    main(['levels'])\nexcept SystemExit:\n    pass\n"
             f"print('loaded:', sorted(m for m in {heavy!r} if m in sys.modules))")
