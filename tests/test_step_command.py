@@ -27,7 +27,9 @@ def test_stepping_food_by_keys(tmp_path):
     with in_terminal("step", "food", "--seed", "1", cwd=tmp_path) as term:
         first = term.wait_for(r"space step")
         assert "step 0" in first and "agent's map" in first and "plan ends in" in first
-        after_step = term.press(b" ", r"step 1 ")
+        # the whole frame, not only its first line: on a slow machine the screen can be
+        # caught between the header and the legend
+        after_step = term.press(b" ", r"(?s)(?=.*step 1 )(?=.*x agent)(?=.*new rule)")
         assert "x agent" in after_step and "new rule" in after_step
         manual = term.press(b"d", r"step 2 ")
         assert "step 2 " in manual
