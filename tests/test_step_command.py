@@ -23,13 +23,18 @@ def in_terminal(*args: str, cwd, rows: int = 40, cols: int = 120):
         session.close()
 
 
+def all_of(*patterns: str) -> str:
+    """A pattern the screen matches once every one of ``patterns`` is on it: a frame is
+    drawn line by line, and on a slow machine the screen can be caught between its header
+    and the rest."""
+    return "(?s)" + "".join(f"(?=.*{pattern})" for pattern in patterns)
+
+
 def test_stepping_food_by_keys(tmp_path):
     with in_terminal("step", "food", "--seed", "1", cwd=tmp_path) as term:
         first = term.wait_for(r"space step")
         assert "step 0" in first and "agent's map" in first and "plan ends in" in first
-        # the whole frame, not only its first line: on a slow machine the screen can be
-        # caught between the header and the legend
-        after_step = term.press(b" ", r"(?s)(?=.*step 1 )(?=.*x agent)(?=.*new rule)")
+        after_step = term.press(b" ", all_of(r"step 1 ", "x agent", "new rule"))
         assert "x agent" in after_step and "new rule" in after_step
         manual = term.press(b"d", r"step 2 ")
         assert "step 2 " in manual
@@ -38,7 +43,7 @@ def test_stepping_food_by_keys(tmp_path):
         assert "step 2 " in imagined  # imagining took no step
         walked = term.press(b"p", r"plan step 1 of \d+")
         assert "step 2 " in walked
-        rules = term.press(b"r", r"rules 1-\d+ of \d+   page 1 of")
+        rules = term.press(b"r", all_of(r"rules 1-\d+ of \d+   page 1 of", r"\^right"))
         assert "^right" in rules
         term.press(b"q", "agent's map")
         assert term.press(b"k", "knowledge saved to .nace/food.json")
@@ -102,7 +107,7 @@ def test_a_live_run_pauses_on_a_key_and_steps_like_nace_step(tmp_path):
         term.wait_for(r"any key pause")
         paused = term.press(b"x", r"space step")
         steps = int(paused.split("step ", 1)[1].split()[0])
-        stepped = term.press(b" ", rf"step {steps + 1} ")
+        stepped = term.press(b" ", all_of(rf"step {steps + 1} ", "agent's map"))
         assert "agent's map" in stepped
         term.press(b"q", "run summary")
         assert term.exit_code() == 0
