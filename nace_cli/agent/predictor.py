@@ -365,7 +365,7 @@ class Predictor:
         by_code = self.groups.get((action, inventory))
         borrowed = False
         if not by_code:
-            by_code = self._donor(action, inventory) if self.borrowed_loads else None
+            by_code = self._donor(action) if self.borrowed_loads else None
             if not by_code:
                 return None
             borrowed = True
@@ -461,11 +461,12 @@ class Predictor:
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
 
-    def _donor(self, action: str, inventory: tuple[int, ...]) -> Optional[dict]:
+    def _donor(self, action: str) -> Optional[dict]:
         """With ``borrowed_loads``: the rules of ``action`` under the load it has the most
-        rules for, to foresee it under ``inventory``, for which it has none (a key of a
-        colour never carried before); None where it has rules under no load."""
-        if action not in self._donors:  # the same for every load it has no rule under
+        rules for, to foresee it under a load it has none for (a key of a colour never
+        carried before); None where it has rules under no load. The same for every load
+        without rules, so kept by action."""
+        if action not in self._donors:
             loads = [(sum(len(group.entries) for group in by_code.values()), by_code)
                      for (other, _), by_code in self.groups.items() if other == action]
             self._donors[action] = max(loads, key=lambda load: load[0])[1] if loads else None
