@@ -147,6 +147,12 @@ _OPTIONS: dict[str, object] = {
         "object."),
     "deep_in_moving_worlds": (
         "With --deep-searches: search deeper also where the world moves by itself (a cat)."),
+    "brief_curiosity": (
+        "Where no rule foresees a gain, stop a search at --curious-states states once it has "
+        "an experiment worth making."),
+    "curious_states": (int, typer.Option(
+        AgentConfig.curious_states, min=1,
+        help="With --brief-curiosity: the states a search with nothing to gain stops at.")),
     "deep_factor": (int, typer.Option(AgentConfig.deep_factor, min=1,
                                       help="With --deep-searches: how many times the budget.")),
     "deep_wait": (int, typer.Option(

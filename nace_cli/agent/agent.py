@@ -687,7 +687,9 @@ class NaceAgent:
                       else None, config.wary_of_slips and self._slips > 0,
                       config.curiosity_ceiling if config.wary_pushes else None,
                       caution.strands if caution is not None and config.spare_other_gains
-                      else None)
+                      else None,
+                      (config.curious_states, config.curiosity_ceiling)
+                      if config.brief_curiosity else None)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""

@@ -35,6 +35,14 @@ class AgentConfig:
     change by itself (a cat walking). There every state of a search is new, and the states
     go to the world's moves, not to the agent's choices: a deeper search there seldom finds
     anything, and can take most of a minute."""
+    brief_curiosity: bool = True
+    """Where the agent's rules foresee no gain at all (no rule gives a reward, and the level
+    has no objective), the search stops at ``curious_states`` states once it has found an
+    experiment worth making (less certain than ``curiosity_ceiling``): it could go on only to
+    find a slightly less certain one further away, and before the first gain of a level with
+    several objects that costs most of the run's time."""
+    curious_states: int = 1000
+    """See ``brief_curiosity``."""
     deep_factor: int = 8
     """See ``deep_searches``."""
     deep_wait: int = 20
@@ -285,6 +293,7 @@ PAPER_SETTINGS = {
     "borrowed_loads": False,
     "deep_searches": False,
     "deep_past_strands": False,
+    "brief_curiosity": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,

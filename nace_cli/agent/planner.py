@@ -56,7 +56,8 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            first: Optional[str] = None,
            contact: Optional[Callable[[Prediction, str], tuple[object, bool]]] = None,
            wary: bool = False, shun_risky: Optional[float] = None,
-           strands: Optional[Callable[[Prediction, Prediction], bool]] = None) -> SearchResult:
+           strands: Optional[Callable[[Prediction, Prediction], bool]] = None,
+           brief: Optional[tuple[int, float]] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -73,6 +74,9 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     made only where no other is left. ``strands(state, predicted)``, where given, is asked of
     each gain found (of the first :data:`STRAND_CHECKS`): a gain it says leaves another
     object with no gain in reach is planned only where the search finds no other.
+    ``brief``, ``(states, ceiling)``, where given and the predictor foresees no gain at all
+    (``Predictor.can_gain``): the search stops at ``states`` states once it has a curious
+    plan less certain than ``ceiling``.
 
     ``wary``: of plans equally short, the search keeps the one that passes the fewest
     foreseen losses one other action away (in a world that slips, each is a loss a slip
@@ -82,14 +86,15 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     gc.disable()  # the search makes no cycles, only a great many short-lived tuples
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
-                       loss_steps, allows, orders, first, contact, wary, shun_risky, strands)
+                       loss_steps, allows, orders, first, contact, wary, shun_risky, strands,
+                       brief if brief is not None and not predictor.can_gain else None)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, contact, wary, shun_risky, strands) -> SearchResult:
+            allows, orders, first, contact, wary, shun_risky, strands, brief) -> SearchResult:
     result = SearchResult()
     stranding: Optional[Plan] = None  # with ``strands``: the first gain that strands another
     checks = 0  # gains ``strands`` has been asked of
@@ -109,7 +114,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     # that the best plan into it passes, and that plan; and the safest gain found so far
     waiting: dict[tuple, list] = {start.key: [0, 0.0, ()]}
     achieve_risk = 0.0
-    while queue and len(seen) < max_states:
+    limit = max_states  # with ``brief``: fewer, once an experiment worth making is found
+    while queue and len(seen) < limit:
         state, path = popleft()
         risk = 0.0
         if wary:
@@ -176,6 +182,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                     result.curious = Plan(plan_actions, predicted, predicted.certainty)
                     if contact is not None:
                         into, risky_into = cell, risky
+                    if brief is not None and predicted.certainty < brief[1]:
+                        limit = min(max_states, brief[0])
                 continue
             key = predicted.key
             if key in seen:

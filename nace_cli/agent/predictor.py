@@ -224,6 +224,9 @@ class Predictor:
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
+        self.can_gain = objective is not None
+        """Whether some prediction could be a gain: the level has an objective, or some rule
+        foresees a reward."""
         self.world_moves = False
         """Whether some rule foresees the world change a cell by itself: a rule not about the
         agent that does more than keep a cell as it is (a cat walking, a ball rolling)."""
@@ -234,6 +237,8 @@ class Predictor:
                 continue
             if not compiled.about_self and not compiled.inert:
                 self.world_moves = True
+            if rule.reward > 0:
+                self.can_gain = True
             by_code = self.groups.setdefault((rule.action, rule.inventory), {})
             about_self = compiled.about_self
             for delta, code in compiled.conditions:
