@@ -1018,3 +1018,39 @@ def test_a_step_with_a_load_never_carried_is_foreseen_unsure_by_the_rules_of_ano
     assert rows_of(belief, carrying)[1] == "o  x o"
     empty_handed = predictor.predict(start.cells, start.anchors, (), "right")
     assert empty_handed.certainty == 1.0 and rows_of(belief, empty_handed)[1] == "o  x o"
+
+
+OPEN_ROOM_WITH_NEWS = """
+    oooooooooooooooooooo
+    ox k               o
+    o                  o
+    o                  o
+    o                  o
+    o                  o
+    oooooooooooooooooooo
+    """
+"""A wide room the agent can walk all over, and one glyph near it that it has never walked
+into: the only experiment there is to make."""
+
+
+def test_a_search_with_nothing_to_gain_stops_soon_after_it_finds_an_experiment():
+    """``brief``: where no rule foresees a gain, the search stops at the states it is given
+    once it has an experiment worth making; where a rule foresees one (food it could eat,
+    though none is in view), it searches the whole room as before."""
+    belief = belief_of(OPEN_ROOM_WITH_NEWS)
+    for rules, can_gain in ((WALKING + WALLS, False), (WALKING + WALLS + EATING, True)):
+        predictor, start = predictor_for(belief, rules)
+        assert predictor.can_gain is can_gain
+
+        def plan(brief):
+            return search(predictor, start, MOVES4, lambda state: 0, horizon=100,
+                          queue_bound=2000, max_states=20000, brief=brief)
+        full, brief = plan(None), plan((30, 0.9))
+        assert full.states == 18 * 5 - 1 and not full.cut  # every cell of the room
+        assert full.curious is not None and full.curious.score < 0.9
+        assert full.curious.actions == ("right", "right")  # into the glyph
+        if can_gain:
+            assert brief.states == full.states
+        else:
+            assert full.states > brief.states >= 30 and brief.cut
+            assert brief.curious.actions == full.curious.actions
