@@ -1054,3 +1054,26 @@ def test_a_search_with_nothing_to_gain_stops_soon_after_it_finds_an_experiment()
         else:
             assert full.states > brief.states >= 30 and brief.cut
             assert brief.curious.actions == full.curious.actions
+
+
+def test_a_search_with_nothing_to_gain_goes_on_until_it_finds_an_experiment():
+    """Past ``brief``'s states with no experiment found, the search goes on (exploring must
+    not be cut short), and stops once it finds one."""
+    belief = belief_of("""
+        oooooooooooooooooooo
+        ox                 o
+        o                  o
+        o         k        o
+        o                  o
+        o                  o
+        oooooooooooooooooooo
+        """)
+    predictor, start = predictor_for(belief, WALKING + WALLS)
+
+    def plan(brief):
+        return search(predictor, start, MOVES4, lambda state: 0, horizon=100,
+                      queue_bound=2000, max_states=20000, brief=brief)
+    full, brief = plan(None), plan((5, 0.9))
+    assert full.states == 18 * 5 - 1 and full.curious.score < 0.9
+    assert 5 < brief.states < full.states and brief.cut
+    assert brief.curious.actions == full.curious.actions
