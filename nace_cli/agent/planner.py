@@ -9,7 +9,8 @@ visited in all. Steps into a foreseen loss are left out, unless a loss is given 
 steps (``loss_steps``): then a plan to a gain through certain losses replaces the shortest one
 when its steps and its price together come to fewer steps (a search of its own, with a budget
 of its own). In a world that slips (``wary``), of plans equally short the search keeps the one
-that passes the fewest losses one other action away.
+that passes the fewest losses one other action away. Where the rules foresee no gain at all,
+a search may stop early once it holds an experiment worth making (``brief``).
 """
 
 from __future__ import annotations
