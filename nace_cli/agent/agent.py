@@ -804,13 +804,12 @@ class NaceAgent:
         rest = self._rest_of_last("ACHIEVE")
         if rest is None or len(rest) > len(plan.actions) or rest == plan.actions:
             return plan
-        final = _follow(predictor, start, rest)
-        if final is None or not final.desired:
+        before = _follow(predictor, start, rest[:-1]) if len(rest) > 1 else start
+        final = _follow(predictor, before, rest[-1:]) \
+            if before is not None and before.certainty >= 1.0 else None
+        if final is None or not final.desired or (
+                strands is not None and strands(before, final)):
             return plan
-        if strands is not None:
-            before = _follow(predictor, start, rest[:-1]) if len(rest) > 1 else start
-            if before is not None and strands(before, final):
-                return plan
         return Plan(rest, final, final.reward)
 
     def _keep_course(self, behaviour: str, plan: Optional[Plan], predictor: Predictor,
