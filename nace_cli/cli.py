@@ -177,6 +177,9 @@ _OPTIONS: dict[str, object] = {
         "Foresee, unsure, an action with no rule under what the agent carries by its rules "
         "under another load."),
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",
+    "sights_unstick": (
+        "Drop no rules at random after a step that changed nothing but showed cells never "
+        "seen."),
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),

@@ -15,6 +15,7 @@ from nace_cli.adapters.minigrid import (  # noqa: E402
 from nace_cli.agent.agent import NaceAgent  # noqa: E402
 from nace_cli.agent.config import AgentConfig  # noqa: E402
 from nace_cli.errors import TargetError  # noqa: E402
+from nace_cli.runner import AgentRun  # noqa: E402
 from nace_cli.study.evaluation import EvalSettings, evaluate_run, run_figure  # noqa: E402
 
 AGENT_TYPE = 10
@@ -219,6 +220,32 @@ def test_an_episode_boundary_clears_the_map_and_keeps_the_rules(recall):
     known = sum(glyph != "." for line in agent.belief.rows() for glyph in line)
     in_view = sum(glyph != "." for line in start.window for glyph in line)
     assert known > in_view if recall else known == in_view
+
+
+@pytest.mark.parametrize("unstick", [True, False])
+def test_a_step_that_only_shows_new_cells_leaves_no_rule_out_at_random(unstick):
+    """A MiniGrid move into a wall turns the agent, which then sees cells it had not seen, and
+    a new episode opens on a view of cells not seen: the map changed nowhere it had known,
+    yet the agent was not stuck. With ``sights_unstick`` no rule is left out at random after
+    such a step (after a step that changed nothing and showed nothing, rules still are);
+    without it, rules are left out after them too, and the agent walks into walls it knows
+    to try a rule it has already seen fail there."""
+    world = MiniGridWorld("MiniGrid-MultiRoom-N2-S4-v0")
+    agent = NaceAgent(world.spec, AgentConfig(sights_unstick=unstick), seed=1)
+    stepper = AgentRun(world, agent, seed=1)
+    shown = shown_left_out = stuck_left_out = 0
+    for _ in range(300):
+        stepper.next_decision()
+        last = agent.last_step
+        if last.nothing_happened and last.showed_new:
+            shown += 1
+            shown_left_out += agent.knowledge.left_out
+        elif last.nothing_happened:
+            stuck_left_out += agent.knowledge.left_out
+        stepper.step()
+    assert shown >= 15
+    assert (shown_left_out == 0) is unstick, shown_left_out
+    assert stuck_left_out > 0
 
 
 def test_unknown_object_types_and_colours_get_a_fallback_glyph():

@@ -392,7 +392,9 @@ class NaceAgent:
 
     # --- planning and acting --------------------------------------------------------------
     def predictor(self) -> Predictor:
-        nothing = self.last_step is not None and self.last_step.nothing_happened
+        last = self.last_step
+        nothing = last is not None and last.nothing_happened and not (
+            self.config.sights_unstick and last.showed_new)
         if self.config.doubt_overdue_plans and self._overdue is not None and \
                 self._steps > self._overdue:
             nothing = True  # plans to a gain keep failing: try without each unsure belief

@@ -100,6 +100,11 @@ class AgentConfig:
     action has its turns weighed where they are held, a rule about the world too: its turn
     is often its own copy for another action (action independence) when what it reads looks
     the same turned."""
+    sights_unstick: bool = True
+    """A step that changed nothing but showed cells never seen before (a turn in MiniGrid, a
+    new episode's first view) is not one that left the agent stuck: its map is new, so the
+    rules are not dropped at random before the next search, as they are after a step that
+    changed nothing at all."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
@@ -294,6 +299,7 @@ PAPER_SETTINGS = {
     "deep_searches": False,
     "deep_past_strands": False,
     "brief_curiosity": False,
+    "sights_unstick": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,

@@ -100,6 +100,8 @@ class Knowledge:
     whether or not that cell changed (a wall that stopped the agent, as foreseen)."""
     losses_end_episodes: bool = False
     """A loss has ended an episode (lava): then no loss is a price worth paying."""
+    left_out: int = 0
+    """How many rules the last call of :meth:`usable` left out at random."""
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20,
             rivals_count: bool = False) -> bool:
@@ -141,11 +143,13 @@ class Knowledge:
         """The rules to plan with: confident enough, the best of competing ones, and, after a
         step that changed nothing, each dropped at random by how unsure it is."""
         best: dict[tuple, tuple[Rule, float]] = {}
+        self.left_out = 0
         for rule, evidence in self.rules.items():  # in the order they were made: ties go to
             expectation = evidence.expectation     # the older rule, not to a one-off surprise
             if expectation <= config.threshold:
                 continue
             if nothing_happened and rng.random() < 1.0 - expectation:
+                self.left_out += 1
                 continue
             cause = rule.same_cause()
             held = best.get(cause)

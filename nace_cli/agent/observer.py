@@ -49,6 +49,11 @@ class StepChanges:
     def nothing_happened(self) -> bool:
         return not self.changed.any() and self.values_before == self.values_after
 
+    @property
+    def showed_new(self) -> bool:
+        """Whether the step showed a cell the map held nothing of before."""
+        return bool(((self.before == UNKNOWN) & (self.after != UNKNOWN)).any())
+
     def as_done(self, action: str, expected: Optional[np.ndarray],
                 unsure: Iterable[tuple[int, int]] = ()) -> "StepChanges":
         """The same step, as if ``action`` had been chosen and ``expected`` (padded) foreseen
