@@ -36,7 +36,7 @@ from typing import Optional
 
 from minigrid_table import env_id_of, short_name
 
-from nace_cli.adapters.minigrid import FORWARD, HEADING, TOGGLE, TURN_LEFT, TURN_RIGHT
+from nace_cli.adapters.minigrid import FORWARD, TOGGLE, TURN_LEFT, TURN_RIGHT
 
 STEP = ((1, 0), (0, 1), (-1, 0), (0, -1))
 """``(dx, dy)`` of a step forward in MiniGrid's own coordinates, by direction number."""
@@ -50,15 +50,15 @@ def _modules():
     import gymnasium
     import minigrid  # noqa: F401  (registers the environments)
     from minigrid.core.grid import Grid
-    from minigrid.core.world_object import Floor, Wall
-    return gymnasium, Grid, Floor, Wall
+    from minigrid.core.world_object import Floor
+    return gymnasium, Grid, Floor
 
 
 class Explorer:
     """One episode's knowledge of the layout and the plans made on it."""
 
     def __init__(self, core, moves: bool, rule: str = "nearest") -> None:
-        _, Grid, Floor, Wall = _modules()
+        _, Grid, Floor = _modules()
         self.core, self.moves, self.rule = core, moves, rule
         self.target: Optional[tuple[int, int, int]] = None
         self.target_cost = 0
@@ -70,7 +70,6 @@ class Explorer:
         for x in range(self.width):
             for y in range(self.height):
                 self.sketch.set(x, y, self.marker)
-        self.unseen = {(x, y) for x in range(self.width) for y in range(self.height)}
 
     def look(self) -> None:
         """Write what MiniGrid shows now into the known layout."""
@@ -83,7 +82,6 @@ class Explorer:
                     continue
                 thing = core.grid.get(x, y)
                 self.known[(x, y)] = thing
-                self.unseen.discard((x, y))
                 self.sketch.set(x, y, thing)  # walls and closed doors hide what is behind
 
     def shown(self, x: int, y: int, heading: int) -> int:
@@ -230,6 +228,10 @@ def main(argv: list[str]) -> None:
                         default=["nearest", "rate"], help="how a pose to look from is chosen")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args(argv)
+    try:
+        _modules()
+    except ImportError:
+        sys.exit("minigrid_explorer.py needs the minigrid extra: pip install \".[minigrid]\"")
     env_ids = [env_id_of(name) for name in args.envs]
     kinds = [(mode, rule) for mode in args.actions for rule in args.rules]
     jobs = [(env_id, args.seed + k, mode, rule) for env_id in env_ids for mode, rule in kinds
