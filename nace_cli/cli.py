@@ -177,6 +177,13 @@ _OPTIONS: dict[str, object] = {
         "Foresee, unsure, an action with no rule under what the agent carries by its rules "
         "under another load."),
     "shared_turns": "Weigh a rule's quarter turns with it at every step.",
+    "curious_sights": (
+        "Of curious plans equally unsure and not much longer, take the one that would bring "
+        "the most cells not seen into view per timestep."),
+    "sight_window": (int, typer.Option(AgentConfig.sight_window, min=0, help=(
+        "With --curious-sights: steps longer than the shortest a curious plan may be."))),
+    "sight_margin": (float, typer.Option(AgentConfig.sight_margin, min=1.0, help=(
+        "With --curious-sights: how many times as much it must show as the shortest."))),
     "sights_unstick": (
         "Drop no rules at random after a step that changed nothing but showed cells never "
         "seen."),

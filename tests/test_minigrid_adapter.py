@@ -3,6 +3,8 @@ fully observable grid), the inventory, the timesteps every action costs, episode
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 pytest.importorskip("minigrid")
@@ -246,6 +248,20 @@ def test_a_step_that_only_shows_new_cells_leaves_no_rule_out_at_random(unstick):
     assert shown >= 15
     assert (shown_left_out == 0) is unstick, shown_left_out
     assert stuck_left_out > 0
+
+
+def test_going_where_the_most_comes_into_view_finds_the_goal_in_four_rooms_sooner():
+    """``curious_sights``: MiniGrid's view lies ahead of the agent, so of the ways to cells
+    not seen yet that are about as short, one that ends facing open, unseen space shows far
+    more than one that ends facing a wall. FourRooms, seeds 2 and 3, 1,000 timesteps each:
+    the mean episode reward of the second half, over both, is higher with it (0.710 against
+    0.639 when this was written)."""
+    def figure(sights: bool) -> float:
+        settings = EvalSettings("minigrid:MiniGrid-FourRooms-v0", runs=1,
+                                config=AgentConfig(curious_sights=sights))
+        return sum(run_figure(evaluate_run(replace(settings, seed=seed), 1))
+                   for seed in (2, 3)) / 2
+    assert figure(True) > figure(False) + 0.04
 
 
 def test_unknown_object_types_and_colours_get_a_fallback_glyph():

@@ -1077,3 +1077,42 @@ def test_a_search_with_nothing_to_gain_goes_on_until_it_finds_an_experiment():
     assert full.states == 18 * 5 - 1 and full.curious.score < 0.9
     assert 5 < brief.states < full.states and brief.cut
     assert brief.curious.actions == full.curious.actions
+
+
+TWO_EXPERIMENTS = """
+    oooooooooooooooooooo
+    ox k               o
+    o                  o
+    o                  o
+    ok                 o
+    o                  o
+    oooooooooooooooooooo
+    """
+"""Two glyphs the agent has never walked into, two steps to its right and three below it:
+two experiments, equally unsure."""
+
+
+@pytest.mark.parametrize("window, down_worth, chosen", [
+    (None, 3.0, ("right", "right")),  # no sights
+    (0, 3.0, ("right", "right")),  # the other experiment is a step too far
+    (1, 3.0, ("down", "down", "down")),  # in reach, and worth three times as much
+    (1, 1.5, ("right", "right")),  # in reach, but not worth twice as much
+])
+def test_of_experiments_equally_unsure_the_search_takes_the_one_worth_most(window, down_worth,
+                                                                           chosen):
+    """``sights``: of the curious plans as unsure as the first found and at most ``window``
+    steps longer, the one worth the most (here: whatever ends going down), if worth more than
+    twice the first, takes its place; without it, with the other too far, or worth too
+    little more, the first found stays."""
+    belief = belief_of(TWO_EXPERIMENTS)
+    predictor, start = predictor_for(belief, WALKING + WALLS)
+    asked = []
+
+    def worth(state, final, actions):
+        asked.append(actions)
+        return down_worth if actions[-1] == "down" else 1.0
+    found = search(predictor, start, MOVES4, lambda state: 0, horizon=100, queue_bound=2000,
+                   max_states=20000,
+                   sights=None if window is None else (window, 2.0, worth))
+    assert found.curious.actions == chosen and found.curious.score < 0.9
+    assert all(len(actions) <= 2 + (window or 0) for actions in asked)

@@ -72,6 +72,13 @@ class NaceAgent:
         self._unsure: list[tuple[int, int]] = []
         self._costs: dict[tuple[Optional[str], str], tuple[int, int]] = {}
         """Timesteps spent and times taken, per (action before, action)."""
+        self._worth: Optional[Callable[[Prediction, Prediction, tuple[str, ...]],
+                                       Optional[float]]] = None
+        """With ``curious_sights``: what a curious plan is worth, for this decision's searches."""
+        self._sights: dict[str, list] = {}
+        """With ``curious_sights``, per action and for each cell around the agent after it:
+        how often the cell lay on the map, and how often it was in view (arrays twice the
+        map's size, the agent at their centre)."""
         self._previous: Optional[str] = None
         """The action taken last in this episode."""
         self._checked = self._slips = 0
@@ -214,6 +221,8 @@ class NaceAgent:
         if learning:
             spent, times = self._costs.get((self._previous, action), (0, 0))
             self._costs[(self._previous, action)] = (spent + observation.timesteps, times + 1)
+            if self.config.curious_sights:
+                self._note_sight(action)
         if action is not None:
             self._previous = action
         self._track_gains(observation)
@@ -654,6 +663,7 @@ class NaceAgent:
         config = self.config
         caution = self.caution(predictor)
         orders = self._cheapest_first() if config.cheap_ties else None
+        self._worth = self._sight_worth() if config.curious_sights else None
         found = self._plans(predictor, start, age, caution, orders)
         if caution is not None and caution.refused and not self._worth_following(found):
             # no experiment is left that can be undone: one that cannot is better than none
@@ -691,7 +701,9 @@ class NaceAgent:
                       caution.strands if caution is not None and config.spare_other_gains
                       else None,
                       (config.curious_states, config.curiosity_ceiling)
-                      if config.brief_curiosity else None)
+                      if config.brief_curiosity else None,
+                      (config.sight_window, config.sight_margin, self._worth)
+                      if self._worth is not None else None)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""
@@ -730,9 +742,16 @@ class NaceAgent:
 
     def _cheapest_first(self) -> dict[Optional[str], tuple[str, ...]]:
         """For each action before (None: none yet this episode), the actions from the fewest
-        timesteps they took after it to the most; a pair not tried yet counts as the mean of
-        all, and ties keep the environment's order."""
+        timesteps they took after it to the most (:meth:`_step_cost`); ties keep the
+        environment's order."""
         actions = self.spec.actions
+        cost = self._step_cost()
+        return {before: tuple(sorted(actions, key=lambda action: cost(before, action)))
+                for before in (None, *actions)}
+
+    def _step_cost(self) -> Callable[[Optional[str], str], float]:
+        """The mean timesteps an action has taken after an action before it; a pair not
+        tried yet counts as the mean of all, and 1 before anything was tried."""
         costs = self._costs
         total = sum(spent for spent, _ in costs.values())
         count = sum(times for _, times in costs.values())
@@ -741,8 +760,81 @@ class NaceAgent:
         def cost(before: Optional[str], action: str) -> float:
             spent, times = costs.get((before, action), (0, 0))
             return spent / times if times else usual
-        return {before: tuple(sorted(actions, key=lambda action: cost(before, action)))
-                for before in (None, *actions)}
+        return cost
+
+    def _note_sight(self, action: str) -> None:
+        """Count the cells on the map and those in view now, where they lie from the agent,
+        after ``action``."""
+        belief = self.belief
+        if belief.agent is None:
+            return
+        height, width = belief.height, belief.width
+        kept = self._sights.get(action)
+        if kept is None:
+            shape = (2 * height - 1, 2 * width - 1)
+            kept = self._sights[action] = [np.zeros(shape, dtype=np.int32),
+                                           np.zeros(shape, dtype=np.int32)]
+        row, col = belief.agent
+        around = (slice(height - 1 - row, 2 * height - 1 - row),
+                  slice(width - 1 - col, 2 * width - 1 - col))
+        kept[0][around] += 1  # the cells that were on the map from there
+        kept[1][around] += belief.seen_now
+
+    def _sight_worth(self) -> Optional[Callable[[Prediction, Prediction, tuple[str, ...]],
+                                                Optional[float]]]:
+        """With ``curious_sights``: what a curious plan that ends walking into a cell not
+        seen yet is worth, as the cells not seen yet that its last action has mostly had in
+        view where the agent ends up, per timestep of the plan (None for any other plan: its
+        experiment is on a rule, not on what is there). None before any action was learned
+        from, and where every action has shown about the same cells around the agent (a view
+        all round it): there a step into the unseen shows a row of cells whichever it is, and
+        the count at the end of a plan only says how much is unseen beyond it."""
+        if not self._sights:
+            return None
+        belief = self.belief
+        height, width, padded = belief.height, belief.width, belief.padded_width
+        agent_code = self.codebook.codes.get(self.focus.value or "", -1)
+        learned: list = []  # worked out at the first plan asked about (few decisions ask)
+
+        def learn() -> None:
+            views = {}
+            for action, (on_map, seen) in self._sights.items():
+                rows, cols = np.nonzero((seen * 2 >= on_map) & (on_map > 0))
+                views[action] = list(zip((rows - (height - 1)).tolist(),
+                                         (cols - (width - 1)).tolist()))
+            if not _views_differ(list(views.values())):
+                views = {}  # a view all round the agent: which way it went shows no more
+            ways = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
+            learned.extend((views, ways, self._step_cost(), self._previous))
+
+        def where(state: Prediction) -> Optional[int]:
+            cells = state.cells
+            return next((a for a in state.anchors if cells[a] == agent_code), None)
+
+        def worth(state: Prediction, final: Prediction,
+                  actions: tuple[str, ...]) -> Optional[float]:
+            if not learned:
+                learn()
+            views, ways, cost, first = learned
+            action = actions[-1]
+            view, way, was_at = views.get(action), ways.get(action), where(state)
+            if not view or way is None or was_at is None or \
+                    state.cells[was_at + way[0] * padded + way[1]] != UNKNOWN:
+                return None  # not a step into a cell not seen: an experiment on a rule
+            at = where(final)
+            at = was_at if at is None else at
+            row, col = divmod(at, padded)
+            row, col = row - PAD, col - PAD
+            cells = final.cells
+            shown = sum(1 for dr, dc in view
+                        if 0 <= row + dr < height and 0 <= col + dc < width and
+                        cells[(row + dr + PAD) * padded + col + dc + PAD] == UNKNOWN)
+            spent, before = 0.0, first
+            for step in actions:
+                spent += cost(before, step)
+                before = step
+            return shown / spent
+        return worth
 
     def caution(self, predictor: Predictor) -> Optional[Caution]:
         """What tells the planner a step moves an object for good (``caution.py``); None
@@ -878,6 +970,15 @@ class NaceAgent:
         return (grid, {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()},
                 [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0],
                 [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0])
+
+
+def _views_differ(views: list[list[tuple[int, int]]]) -> bool:
+    """Whether the view depends on the action: two actions' views share less than half of
+    the cells either has (MiniGrid's view lies ahead of the agent, so going left and going
+    right show different cells; a level shows the same all round the agent)."""
+    shapes = [set(view) for view in views if view]
+    return any(len(one & other) * 2 < len(one | other)
+               for i, one in enumerate(shapes) for other in shapes[i + 1:])
 
 
 def _follow(predictor: Predictor, start: Prediction,

@@ -100,6 +100,21 @@ class AgentConfig:
     action has its turns weighed where they are held, a rule about the world too: its turn
     is often its own copy for another action (action independence) when what it reads looks
     the same turned."""
+    curious_sights: bool = True
+    """Of curious plans that walk into a cell not seen yet, equally unsure, and at most
+    ``sight_window`` steps longer than the shortest, take the one that would bring the most
+    cells not seen yet into view per timestep, where that is at least ``sight_margin`` times
+    what the shortest would: the cells its last action has mostly had in view, around where
+    the agent ends up (learned from what the agent saw after each action). Only where the
+    view depends on the action (MiniGrid's lies ahead of the agent; a level's lies all round
+    it, and there nothing changes)."""
+    sight_window: int = 3
+    """With ``curious_sights``: how many steps longer than the shortest a curious plan may
+    be and still be taken for what it would bring into view."""
+    sight_margin: float = 2.0
+    """With ``curious_sights``: how many times as much per timestep as the first plan found
+    another must bring into view to be taken instead (where two ways show about as much,
+    the nearest stays, as without)."""
     sights_unstick: bool = True
     """A step that changed nothing but showed cells never seen before (a turn in MiniGrid, a
     new episode's first view) is not one that left the agent stuck: its map is new, so the
@@ -300,6 +315,7 @@ PAPER_SETTINGS = {
     "deep_past_strands": False,
     "brief_curiosity": False,
     "sights_unstick": False,
+    "curious_sights": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,

@@ -58,7 +58,10 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            contact: Optional[Callable[[Prediction, str], tuple[object, bool]]] = None,
            wary: bool = False, shun_risky: Optional[float] = None,
            strands: Optional[Callable[[Prediction, Prediction], bool]] = None,
-           brief: Optional[tuple[int, float]] = None) -> SearchResult:
+           brief: Optional[tuple[int, float]] = None,
+           sights: Optional[tuple[int, float, Callable[[Prediction, Prediction,
+                                                       tuple[str, ...]], Optional[float]]]]
+           = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -78,6 +81,12 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     ``brief``, ``(states, ceiling)``, where given and the predictor foresees no gain at all
     (``Predictor.can_gain``): the search stops at ``states`` states once it has a curious
     plan less certain than ``ceiling``.
+    ``sights``, ``(window, margin, worth)``, where given: of the curious plans as unsure as
+    the one found first and at most ``window`` steps longer, the one whose
+    ``worth(state, final, actions)`` is the highest, if more than ``margin`` times the
+    first's, takes its place (ties: the first found), ``state`` being the one its last step
+    is made from; a plan worth None is not compared, and where the first is worth None, or
+    risky (``contact``), it stays.
 
     ``wary``: of plans equally short, the search keeps the one that passes the fewest
     foreseen losses one other action away (in a world that slips, each is a loss a slip
@@ -88,20 +97,26 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     try:
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
                        loss_steps, allows, orders, first, contact, wary, shun_risky, strands,
-                       brief if brief is not None and not predictor.can_gain else None)
+                       brief if brief is not None and not predictor.can_gain else None,
+                       sights)
     finally:
         if collecting:
             gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
-            allows, orders, first, contact, wary, shun_risky, strands, brief) -> SearchResult:
+            allows, orders, first, contact, wary, shun_risky, strands, brief,
+            sights) -> SearchResult:
     result = SearchResult()
     stranding: Optional[Plan] = None  # with ``strands``: the first gain that strands another
     checks = 0  # gains ``strands`` has been asked of
     safe: dict[object, Plan] = {}  # the first curious plan of each experiment not risky
     into, risky_into = None, False  # the curious plan's experiment, and whether it is risky
     calm: Optional[Plan] = None  # with ``shun_risky``: the most curious plan not risky
+    # with ``sights``: the curious plans as unsure as the first and not much longer, with the
+    # state each last step is made from; and how long they may be
+    rivals: list[tuple[Plan, Prediction]] = []
+    longest = 0
     seen = {start.key}
     queue = deque([(start, ())])
     popleft, push = queue.popleft, queue.append
@@ -185,6 +200,12 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                         into, risky_into = cell, risky
                     if brief is not None and predicted.certainty < brief[1]:
                         limit = min(max_states, brief[0])
+                    if sights is not None:
+                        rivals = [(result.curious, state)]
+                        longest = len(plan_actions) + sights[0]
+                elif sights is not None and predicted.certainty == result.curious.score and \
+                        len(plan_actions) <= longest and (contact is None or not risky):
+                    rivals.append((Plan(plan_actions, predicted, predicted.certainty), state))
                 continue
             key = predicted.key
             if key in seen:
@@ -225,8 +246,28 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             result.curious = safe[into]  # the same experiment, made where it loses nothing
         elif calm is not None:
             result.curious = calm  # another experiment, one that loses nothing
+    elif len(rivals) > 1:
+        result.curious = _most_worth(rivals, sights[2], sights[1])
     result.states = len(seen)
     return result
+
+
+def _most_worth(rivals: list[tuple[Plan, Prediction]],
+                worth: Callable[[Prediction, Prediction, tuple[str, ...]], Optional[float]],
+                margin: float) -> Plan:
+    """The plan of ``rivals`` worth the most, of those worth more than ``margin`` times the
+    first; ties go to the one found first. Where the first is worth nothing to compare
+    (None), it stays; other plans worth None are passed over."""
+    best = rivals[0][0]
+    best_worth = worth(rivals[0][1], best.final, best.actions)
+    if best_worth is None:
+        return best
+    best_worth *= margin
+    for plan, state in rivals[1:]:
+        value = worth(state, plan.final, plan.actions)
+        if value is not None and value > best_worth:
+            best, best_worth = plan, value
+    return best
 
 
 def _achieved(result: SearchResult, predictor: Predictor, start: Prediction,
