@@ -458,11 +458,14 @@ def test_the_agent_learns_to_put_the_key_down_to_carry_the_ball():
 def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns():
     """A MiniGrid turn costs a timestep, a move the agent's way none extra: an agent that
     prefers the cheaper of equally short plans finishes more episodes in the same budget
-    (each episode from an empty map: a recalled one holds the goal from the first step)."""
+    (each episode from an empty map: a recalled one holds the goal from the first step; and
+    every curious plan the nearest, not one that shows more, which takes some plans longer
+    than the shortest: 0.937 against 0.933 with it)."""
     def run(cheap_ties: bool):
         settings = EvalSettings("minigrid:MiniGrid-Empty-8x8-v0", timesteps=1000, runs=1,
                                 seed=1, config=AgentConfig(cheap_ties=cheap_ties,
-                                                           recall_layouts=False))
+                                                           recall_layouts=False,
+                                                           curious_sights=False))
         return evaluate_run(settings, 1)
     cheap, plain = run(True), run(False)
     assert len(cheap.episodes) > len(plain.episodes)

@@ -79,6 +79,15 @@ class NaceAgent:
         """With ``curious_sights``, per action and for each cell around the agent after it:
         how often the cell lay on the map, and how often it was in view (arrays twice the
         map's size, the agent at their centre)."""
+        self._views: dict[str, tuple[np.ndarray, int]] = {}
+        """With ``curious_sights``, per action: the cells around the agent in view more than
+        half of the times they lay on the map after it (the action's view), and how many."""
+        self._view_pairs: dict[frozenset, bool] = {}
+        """Whether two actions' views share less than half of the cells either has."""
+        self._views_differ = False
+        """Whether the view depends on the action: two actions' views share less than half
+        of the cells either has (MiniGrid's view lies ahead of the agent, so going left and
+        going right show different cells; a level's lies all round it, the same for all)."""
         self._previous: Optional[str] = None
         """The action taken last in this episode."""
         self._checked = self._slips = 0
@@ -779,6 +788,15 @@ class NaceAgent:
                   slice(width - 1 - col, 2 * width - 1 - col))
         kept[0][around] += 1  # the cells that were on the map from there
         kept[1][around] += belief.seen_now
+        view = (kept[1] * 2 >= kept[0]) & (kept[0] > 0)
+        size = np.count_nonzero(view)
+        self._views[action] = (view, size)
+        for other, (its, its_size) in self._views.items():
+            if other != action:
+                shared = np.count_nonzero(view & its)
+                self._view_pairs[frozenset((action, other))] = \
+                    size > 0 and its_size > 0 and shared * 2 < size + its_size - shared
+        self._views_differ = any(self._view_pairs.values())
 
     def _sight_worth(self) -> Optional[Callable[[Prediction, Prediction, tuple[str, ...]],
                                                 Optional[float]]]:
@@ -789,8 +807,8 @@ class NaceAgent:
         from, and where every action has shown about the same cells around the agent (a view
         all round it): there a step into the unseen shows a row of cells whichever it is, and
         the count at the end of a plan only says how much is unseen beyond it."""
-        if not self._sights:
-            return None
+        if not self._views_differ:
+            return None  # a view all round the agent: which way it went shows no more
         belief = self.belief
         height, width, padded = belief.height, belief.width, belief.padded_width
         agent_code = self.codebook.codes.get(self.focus.value or "", -1)
@@ -798,12 +816,10 @@ class NaceAgent:
 
         def learn() -> None:
             views = {}
-            for action, (on_map, seen) in self._sights.items():
-                rows, cols = np.nonzero((seen * 2 >= on_map) & (on_map > 0))
+            for action, (view, _) in self._views.items():
+                rows, cols = np.nonzero(view)
                 views[action] = list(zip((rows - (height - 1)).tolist(),
                                          (cols - (width - 1)).tolist()))
-            if not _views_differ(list(views.values())):
-                views = {}  # a view all round the agent: which way it went shows no more
             ways = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
             learned.extend((views, ways, self._step_cost(), self._previous))
 
@@ -970,15 +986,6 @@ class NaceAgent:
         return (grid, {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()},
                 [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0],
                 [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0])
-
-
-def _views_differ(views: list[list[tuple[int, int]]]) -> bool:
-    """Whether the view depends on the action: two actions' views share less than half of
-    the cells either has (MiniGrid's view lies ahead of the agent, so going left and going
-    right show different cells; a level shows the same all round the agent)."""
-    shapes = [set(view) for view in views if view]
-    return any(len(one & other) * 2 < len(one | other)
-               for i, one in enumerate(shapes) for other in shapes[i + 1:])
 
 
 def _follow(predictor: Predictor, start: Prediction,
