@@ -100,14 +100,15 @@ class AgentConfig:
     action has its turns weighed where they are held, a rule about the world too: its turn
     is often its own copy for another action (action independence) when what it reads looks
     the same turned."""
-    curious_sights: bool = True
+    curious_sights: bool = False
     """Of curious plans that walk into a cell not seen yet, equally unsure, and at most
     ``sight_window`` steps longer than the shortest, take the one that would bring the most
     cells not seen yet into view per timestep, where that is at least ``sight_margin`` times
     what the shortest would: the cells its last action has mostly had in view, around where
     the agent ends up (learned from what the agent saw after each action). Only where the
     view depends on the action (MiniGrid's lies ahead of the agent; a level's lies all round
-    it, and there nothing changes)."""
+    it, and there nothing changes). Off by default: it makes FourRooms much better and
+    more environments a little worse than better (docs/agent.md)."""
     sight_window: int = 3
     """With ``curious_sights``: how many steps longer than the shortest a curious plan may
     be and still be taken for what it would bring into view."""
