@@ -1,5 +1,5 @@
 """What a MiniGrid explorer that knows the physics and the view, but not the layout, scores: a
-bound for exploring, between the agent (which learns both) and the optimal reward (which
+yardstick for exploring, between the agent (which learns both) and the optimal reward (which
 knows the layout, benchmarks/minigrid_optimal.py).
 
     python benchmarks/minigrid_explorer.py                          # FourRooms, MultiRoom
@@ -9,15 +9,17 @@ Every timestep it plans, over what it has seen, the cheapest way in timesteps (a
 forward, opening a closed door: one each) either to the goal, once seen, or else to the
 nearest pose from which MiniGrid's 7 x 7 view would show a cell not seen yet (walls and
 closed doors seen so far hide what is behind them, as MiniGrid's own view does; a cell not
-seen hides nothing). Of poses equally near, the one that shows the most. Then it takes the
-first action of that way and plans again. It never walks into lava or onto what it has not
-seen.
+seen hides nothing). Of poses equally near, the one that shows the most (``--rules
+nearest``); or, of the poses at most 6 timesteps further than the nearest, the one that shows
+the most per timestep of the way (``--rules rate``). Then it takes the first action of that
+way and plans again. With turns it never steps into lava or onto what it has not seen.
 
 ``--actions turns`` gives it MiniGrid's own turns and forward; ``--actions moves`` the four
 moves the agent has (``nace_cli/adapters/minigrid.py``: turn to face a way, open a closed door
 there, step forward), so that it can look aside only by walking, or by bumping into what is
-there, as the agent can. Greedy, so not optimal either: it is what a sound, simple explorer
-gets, not the best any could.
+there, as the agent can (a move toward a cell not seen steps into it where it is free, as
+the agent's does). Greedy, so not optimal either: it is what a sound, simple explorer gets,
+not the best any could.
 
 Each episode is a layout of its own (``reset(seed=SEED + k)``, k = 0 .. EPISODES - 1); the
 figure is the mean of MiniGrid's episode reward, ``1 - 0.9 * steps / max_steps``.

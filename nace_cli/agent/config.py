@@ -107,8 +107,8 @@ class AgentConfig:
     what the shortest would: the cells its last action has mostly had in view, around where
     the agent ends up (learned from what the agent saw after each action). Only where the
     view depends on the action (MiniGrid's lies ahead of the agent; a level's lies all round
-    it, and there nothing changes). Off by default: it makes FourRooms much better and
-    more environments a little worse than better (docs/agent.md)."""
+    it, and there nothing changes). Off by default: it makes FourRooms much better, and the
+    environments it was not made for a little worse, all told (docs/agent.md)."""
     sight_window: int = 3
     """With ``curious_sights``: how many steps longer than the shortest a curious plan may
     be and still be taken for what it would bring into view."""
