@@ -459,8 +459,8 @@ def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns
     """A MiniGrid turn costs a timestep, a move the agent's way none extra: an agent that
     prefers the cheaper of equally short plans finishes more episodes in the same budget
     (each episode from an empty map: a recalled one holds the goal from the first step; and
-    every curious plan the nearest, not one that shows more, which takes some plans longer
-    than the shortest: 0.937 against 0.933 with it)."""
+    without ``curious_sights``, which takes some curious plans longer than the shortest: with
+    it the cheap agent gets 0.937 here, the plain one 0.933)."""
     def run(cheap_ties: bool):
         settings = EvalSettings("minigrid:MiniGrid-Empty-8x8-v0", timesteps=1000, runs=1,
                                 seed=1, config=AgentConfig(cheap_ties=cheap_ties,
