@@ -820,8 +820,7 @@ class NaceAgent:
                 rows, cols = np.nonzero(view)
                 views[action] = list(zip((rows - (height - 1)).tolist(),
                                          (cols - (width - 1)).tolist()))
-            ways = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
-            learned.extend((views, ways, self._step_cost(), self._previous))
+            learned.extend((views, self._usual_moves(), self._step_cost(), self._previous))
 
         def where(state: Prediction) -> Optional[int]:
             cells = state.cells
@@ -852,13 +851,17 @@ class NaceAgent:
             return shown / spent
         return worth
 
+    def _usual_moves(self) -> dict[str, tuple[int, int]]:
+        """For each action that has moved the agent one cell, the way it most often did."""
+        return {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
+
     def caution(self, predictor: Predictor) -> Optional[Caution]:
         """What tells the planner a step moves an object for good (``caution.py``); None
         when switched off, or before the agent has moved at all."""
         floor = self._floor()
         if not self.config.cautious_experiments or floor is None:
             return None
-        moves = {action: seen.most_common(1)[0][0] for action, seen in self._moves.items()}
+        moves = self._usual_moves()
         basis = Caution.verdict_basis(moves, self._stand_on, floor)
         kept = self._verdicts
         if kept is None or kept[0] is not predictor or kept[1] != basis:
