@@ -187,6 +187,7 @@ _OPTIONS: dict[str, object] = {
     "sights_unstick": (
         "Drop no rules at random after a step that changed nothing but showed cells never "
         "seen."),
+    "safe_babble": "With no plan, act at random among the actions foreseen to lose nothing.",
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),

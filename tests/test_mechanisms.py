@@ -587,3 +587,33 @@ def test_a_step_the_time_ran_out_on_teaches_nothing(skip):
                             timed_out=True))
     after = {rule: (e.positive, e.negative) for rule, e in agent.knowledge.rules.items()}
     assert (after == learned) is skip
+
+
+FENCED = rows("""
+    oooo
+    oxFo
+    oooo""")
+
+
+def test_a_step_without_a_plan_takes_none_of_the_actions_foreseen_to_lose():
+    """With nothing to gain and nothing to find out, the agent babbles: with
+    ``safe_babble`` it picks among the actions its rules foresee no loss of (the walls, which
+    change nothing), never the step into the fence; the paper's agent picks among all."""
+    spec = EnvSpec("fenced", MOVES, ("score",), (3, 4), (4, 3), True, True, None)
+    shock = rule("right", {(0, 0): "x", (1, 0): "F"}, "x", reward=-1)
+    walls = [rule(action, {(0, 0): "x", way: "o"}, "x")
+             for action, way in (("left", (-1, 0)), ("up", (0, -1)), ("down", (0, 1)))]
+
+    def babbled(config: AgentConfig) -> set[str]:
+        chosen = set()
+        for seed in range(30):
+            agent = NaceAgent(spec, config, seed=seed)
+            agent.start(Observation(FENCED, (0, 0), (1, 1), (0,), 0, False))
+            agent.knowledge.rules = {r: Evidence(9, 0) for r in (shock, *walls)}
+            decision = agent.decide()
+            assert decision.behaviour == "BABBLE"
+            chosen.add(decision.action)
+        return chosen
+
+    assert babbled(AgentConfig()) == {"left", "up", "down"}
+    assert babbled(AgentConfig(safe_babble=False)) == {"left", "up", "down", "right"}

@@ -589,7 +589,7 @@ class NaceAgent:
             behaviour, plan, states = self._search(predictor, start, self._age_function())
             self._planned_with = predictor.signature
         if plan is None:
-            action = self.spec.actions[int(self.rng.integers(len(self.spec.actions)))]
+            action = self._babble(predictor, start)
             actions: tuple[str, ...] = (action,)
         else:
             actions = plan.actions
@@ -602,6 +602,17 @@ class NaceAgent:
                             plan.final if plan else expected, certainty, states)
         self.last_decision = decision
         return decision
+
+    def _babble(self, predictor: Predictor, start: Prediction) -> str:
+        """A random action: with ``safe_babble``, one of those the rules foresee no loss
+        of, where there are some (drawn as before where every action is one)."""
+        actions = self.spec.actions
+        if self.config.safe_babble:
+            safe = tuple(action for action in actions if not _loses(
+                predictor.predict(start.cells, start.anchors, start.inventory, action)))
+            if safe and len(safe) < len(actions):
+                actions = safe
+        return actions[int(self.rng.integers(len(actions)))]
 
     def _age_function(self) -> Callable[[Prediction], int]:
         """How long ago the agent's cell in a predicted state was seen: what exploring seeks."""
@@ -989,6 +1000,11 @@ class NaceAgent:
         return (grid, {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()},
                 [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0],
                 [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0])
+
+
+def _loses(predicted: Optional[Prediction]) -> bool:
+    """Whether a prediction foresees a loss."""
+    return predicted is not None and predicted.avoided
 
 
 def _follow(predictor: Predictor, start: Prediction,

@@ -121,6 +121,10 @@ class AgentConfig:
     new episode's first view) is not one that left the agent stuck: its map is new, so the
     rules are not dropped at random before the next search, as they are after a step that
     changed nothing at all."""
+    safe_babble: bool = True
+    """A step with no plan (babbling) takes a random action of those the rules foresee no
+    loss of, where some are and some are not; where all or none are, any action, drawn as
+    the paper's agent draws it."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
@@ -317,6 +321,7 @@ PAPER_SETTINGS = {
     "brief_curiosity": False,
     "sights_unstick": False,
     "curious_sights": False,
+    "safe_babble": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,
