@@ -147,6 +147,9 @@ _OPTIONS: dict[str, object] = {
         "object."),
     "deep_in_moving_worlds": (
         "With --deep-searches: search deeper also where the world moves by itself (a cat)."),
+    "bold_in_moving_worlds": (
+        "With --cautious-experiments: after a cautious search cut short with nothing, search "
+        "without caution also where the world moves by itself."),
     "brief_curiosity": (
         "Where no rule foresees a gain, stop a search at --curious-states states once it has "
         "an experiment worth making."),

@@ -685,7 +685,8 @@ class NaceAgent:
         orders = self._cheapest_first() if config.cheap_ties else None
         self._worth = self._sight_worth() if config.curious_sights else None
         found = self._plans(predictor, start, age, caution, orders)
-        if caution is not None and caution.refused and not self._worth_following(found):
+        if caution is not None and caution.refused and not self._worth_following(found) and (
+                config.bold_in_moving_worlds or not (found.cut and predictor.world_moves)):
             # no experiment is left that can be undone: one that cannot is better than none
             # (a box is placed on its target only by a push nothing can take back)
             bold = self._plans(predictor, start, age, None, orders)

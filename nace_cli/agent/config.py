@@ -35,6 +35,11 @@ class AgentConfig:
     change by itself (a cat walking). There every state of a search is new, and the states
     go to the world's moves, not to the agent's choices: a deeper search there seldom finds
     anything, and can take most of a minute."""
+    bold_in_moving_worlds: bool = False
+    """With ``cautious_experiments``: where a cautious search ran out of budget with nothing
+    worth following, search again without caution even where the rules foresee the world
+    change by itself (a cat walking). There the states of both searches go mostly to the
+    world's moves, and the second costs what the first did."""
     brief_curiosity: bool = True
     """Where the agent's rules foresee no gain at all (no rule gives a reward, and the level
     has no objective), the search stops at ``curious_states`` states once it has found an
