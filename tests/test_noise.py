@@ -388,33 +388,34 @@ def test_a_slip_on_the_way_to_a_goal_does_not_make_the_plan_overdue(excuse):
     assert (score >= 14) if excuse else (score <= 12)
 
 
-def test_where_the_world_moves_a_cautious_search_cut_short_is_not_made_again_boldly():
+def test_where_the_world_moves_a_cautious_search_cut_short_is_not_made_again_boldly(
+        monkeypatch):
     """Food with the cat at 0.1, seed 3, step 114: the cautious search runs out of its 8,000
     states with nothing worth following. With the cat foreseen to walk, searching again
-    without caution would cost as much again (before ``bold_in_moving_worlds`` was off, that
-    made the slowest steps of any level under noise); with it on, it is made."""
+    without caution would cost as much again (with ``bold_in_moving_worlds`` on, as it was
+    before, those made the slowest steps of any level under noise)."""
     from nace_cli.agent import agent as agent_module
     from nace_cli.targets import new_agent, open_target
 
+    search = agent_module.search
+
     def searched(config: AgentConfig) -> list[tuple[bool, int]]:
+        """Whether each search of the step was cautious, and the states it went through."""
         target = open_target("food-with-cat", slippery=0.1)
         agent = new_agent(target, config, 3)
         walked = AgentRun(target.env, agent, 3)
         for _ in range(113):
             walked.step()
         made = []
-        search = agent_module.search
 
         def counted(*args, **kwargs):
             found = search(*args, **kwargs)
-            made.append((args[8] is not None, found.states))  # cautious, and its states
+            made.append((args[8] is not None, found.states))  # ``allows``: caution's check
             return found
 
-        agent_module.search = counted
-        try:
-            walked.next_decision()
-        finally:
-            agent_module.search = search
+        monkeypatch.setattr(agent_module, "search", counted)
+        walked.next_decision()
+        monkeypatch.undo()
         assert agent.model()[0].world_moves
         return made
 

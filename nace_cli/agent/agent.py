@@ -605,7 +605,8 @@ class NaceAgent:
 
     def _babble(self, predictor: Predictor, start: Prediction) -> str:
         """A random action: with ``safe_babble``, one of those the rules foresee no loss
-        of, where there are some (drawn as before where every action is one)."""
+        of, where some are and some are not (otherwise, and without it, one of all of
+        them, drawn as the paper's agent draws it)."""
         actions = self.spec.actions
         if self.config.safe_babble:
             safe = tuple(action for action in actions if not _loses(
