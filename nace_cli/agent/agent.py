@@ -609,10 +609,13 @@ class NaceAgent:
         them, drawn as the paper's agent draws it)."""
         actions = self.spec.actions
         if self.config.safe_babble:
-            safe = tuple(action for action in actions if not _loses(
-                predictor.predict(start.cells, start.anchors, start.inventory, action)))
+            safe = []
+            for action in actions:
+                predicted = predictor.predict(start.cells, start.anchors, start.inventory, action)
+                if predicted is None or not predicted.avoided:
+                    safe.append(action)
             if safe and len(safe) < len(actions):
-                actions = safe
+                actions = tuple(safe)
         return actions[int(self.rng.integers(len(actions)))]
 
     def _age_function(self) -> Callable[[Prediction], int]:
@@ -1002,11 +1005,6 @@ class NaceAgent:
         return (grid, {unflat(cell): compiled.rule for cell, (compiled, _) in applied.items()},
                 [unflat(cell) for cell, (_, score) in applied.items() if score < 1.0],
                 [unflat(cell) for cell, (_, score) in applied.items() if score >= 1.0])
-
-
-def _loses(predicted: Optional[Prediction]) -> bool:
-    """Whether a prediction foresees a loss."""
-    return predicted is not None and predicted.avoided
 
 
 def _follow(predictor: Predictor, start: Prediction,
