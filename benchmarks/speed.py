@@ -4,11 +4,19 @@ the code here and, with --against, for a git revision, side by side in one run.
     python benchmarks/speed.py                        # this tree, seeds 1-5, 300 steps
     python benchmarks/speed.py --against HEAD~3       # and that revision, in a worktree
     python benchmarks/speed.py --levels food soccer --seeds 1 2 3
+    python benchmarks/speed.py --against pure         # this install, and as pure Python
+
+The code measured is the installed package's (or PYTHONPATH's), compiled where the install
+compiled it (the header says how many of its modules are); a revision is measured from its
+sources, as pure Python.
 
 Figures are the median over seeds of each run's steps per second (two runs at a time by
 default, as on the 2-core machine the targets are set for), and the slowest single step over
-all seeds. The agent's time is measured by the run itself (`RunResult.seconds`): deciding,
-learning and the world's step, not starting Python.
+all seeds. With ``--repeats N`` every run is made N times, the two codes in turn, and each
+run's fastest repeat (and the least of its slowest steps) is kept: a machine shared with
+other work can slow either code by a third from one minute to the next. The agent's time is
+measured by the run itself (`RunResult.seconds`): deciding, learning and the world's step,
+not starting Python.
 """
 
 from __future__ import annotations
@@ -21,7 +29,9 @@ import subprocess
 import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Callable, Iterator, Optional
 
 ROOT = Path(__file__).resolve().parent.parent
 LEVELS = ["food", "keys-and-doors", "pong", "egg-delivery", "soccer", "electric-fences",
@@ -41,30 +51,52 @@ def one_run(job: tuple[str, int, int]) -> tuple[str, int, float, float]:
     return level, seed, result.steps / result.seconds, result.slowest_step
 
 
-def measure(levels: list[str], seeds: list[int], steps: int, jobs: int) -> dict:
-    """``{level: [median steps per second, slowest step in seconds]}``."""
+def measure(levels: list[str], seeds: list[int], steps: int, jobs: int) -> list[list]:
+    """One run of every level and seed: ``[level, seed, steps per second, slowest step]``."""
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        runs = list(pool.map(one_run, [(lv, s, steps) for lv in levels for s in seeds]))
-    return {level: [statistics.median(r[2] for r in runs if r[0] == level),
-                    max(r[3] for r in runs if r[0] == level)] for level in levels}
+        return [list(run) for run in
+                pool.map(one_run, [(lv, s, steps) for lv in levels for s in seeds])]
 
 
-def measure_revision(revision: str, argv: list[str]) -> dict:
-    """The same measurement for ``revision``, checked out in a temporary worktree and imported
-    from there by a child process running this script."""
-    with tempfile.TemporaryDirectory(prefix="nace-speed-") as folder:
-        tree = Path(folder) / "tree"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
-                        str(tree), revision], check=True)
-        try:
-            env = dict(os.environ, PYTHONPATH=str(tree))
-            out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--json",
-                                  *argv], env=env, check=True, capture_output=True,
-                                 text=True, cwd=folder).stdout
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                            str(tree)], check=False)
-    return json.loads(out)
+def summary(runs: list[list], levels: list[str]) -> dict:
+    """``{level: [steps per second, slowest step]}``: of each level and seed, the fastest of
+    its repeats and the least of their slowest steps (the runs least disturbed by whatever
+    else the machine did); then the median over seeds, and the slowest over seeds."""
+    best: dict[tuple, list] = {}
+    for level, seed, rate, slowest in runs:
+        kept = best.setdefault((level, seed), [rate, slowest])
+        kept[0], kept[1] = max(kept[0], rate), min(kept[1], slowest)
+    return {level: [statistics.median(v[0] for k, v in best.items() if k[0] == level),
+                    max(v[1] for k, v in best.items() if k[0] == level)] for level in levels}
+
+
+def child(argv: list[str], env: dict, cwd: Optional[str] = None) -> list[list]:
+    """One measurement by a child process running this script."""
+    return json.loads(subprocess.run([sys.executable, str(Path(__file__).resolve()), "--json",
+                                      *argv], env=env, check=True, capture_output=True,
+                                     text=True, cwd=cwd).stdout)
+
+
+@contextmanager
+def other_code(against: Optional[str]) -> Iterator[Optional[Callable[[list[str]], list]]]:
+    """What measures the code compared with: ``against`` checked out in a temporary
+    worktree and imported from there, or, for ``pure``, this code as pure Python."""
+    if against is None:
+        yield None
+    elif against == "pure":
+        import nace_cli
+
+        yield lambda argv: child(argv, dict(os.environ, **{nace_cli.PURE_PYTHON: "1"}))
+    else:
+        with tempfile.TemporaryDirectory(prefix="nace-speed-") as folder:
+            tree = Path(folder) / "tree"
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
+                            str(tree), against], check=True)
+            try:
+                yield lambda argv: child(argv, dict(os.environ, PYTHONPATH=str(tree)), folder)
+            finally:
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                                str(tree)], check=False)
 
 
 def main(argv: list[str]) -> int:
@@ -73,27 +105,38 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3, 4, 5])
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="measure each this many times, the two codes in turn, and keep "
+                        "each run's fastest")
     parser.add_argument("--against", metavar="REVISION",
-                        help="also measure this git revision (e.g. HEAD~3, main)")
-    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+                        help="also measure this git revision (e.g. HEAD~3, main), or 'pure': "
+                        "this code as pure Python")
+    parser.add_argument("--json", action="store_true", help="print the runs as JSON")
     args = parser.parse_args(argv)
     shared = ["--levels", *args.levels, "--seeds", *map(str, args.seeds),
               "--steps", str(args.steps), "--jobs", str(args.jobs)]
-    before = measure_revision(args.against, shared) if args.against else None
+    if args.json:
+        print(json.dumps(measure(args.levels, args.seeds, args.steps, args.jobs)))
+        return 0
     import nace_cli
 
-    after = measure(args.levels, args.seeds, args.steps, args.jobs)
-    if args.json:
-        print(json.dumps(after))
-        return 0
-    print(f"{args.steps} steps, seeds {' '.join(map(str, args.seeds))}, {args.jobs} at a time;"
-          f" median steps/s over seeds, slowest step over all (code in "
-          f"{Path(nace_cli.__file__).parent.parent})")
-    if before is None:
+    before_runs, after_runs = [], []
+    with other_code(args.against) as measure_other:
+        for _ in range(args.repeats):
+            if measure_other is not None:
+                before_runs += measure_other(shared)
+            after_runs += measure(args.levels, args.seeds, args.steps, args.jobs)
+    after = summary(after_runs, args.levels)
+    print(f"{args.steps} steps, seeds {' '.join(map(str, args.seeds))}, {args.jobs} at a time,"
+          f" best of {args.repeats}; median steps/s over seeds, slowest step over all (code in "
+          f"{Path(nace_cli.__file__).parent.parent}, {len(nace_cli.compiled_modules())} of "
+          f"its {len(nace_cli.COMPILED)} agent modules compiled)")
+    if measure_other is None:
         print(f"{'level':16} {'steps/s':>9} {'max step s':>10}")
         for level, (rate, slowest) in after.items():
             print(f"{level:16} {rate:9.1f} {slowest:10.3f}")
         return 0
+    before = summary(before_runs, args.levels)
     print(f"{'level':16} {args.against:>12} {'now':>9} {'ratio':>6}   "
           f"{'max step s: before':>18} {'now':>7}")
     for level, (rate, slowest) in after.items():
