@@ -26,8 +26,11 @@ def extensions() -> list[Extension]:
         return []
     modules = [Extension(name, [name.replace(".", "/") + ".py"], optional=True)
                for name in COMPILED]
+    # annotation_typing off: Cython would otherwise take ``x: int`` and ``cells: bytes`` for
+    # exact types and refuse a numpy integer or a bytearray that Python takes; off, the
+    # compiled code keeps Python's semantics exactly (and was faster: docs/agent.md)
     return cythonize(modules, build_dir="build/cython", quiet=True,
-                     compiler_directives={"language_level": "3"})
+                     compiler_directives={"language_level": "3", "annotation_typing": False})
 
 
 setup(ext_modules=extensions(), options={"build_ext": {"parallel": os.cpu_count() or 1}})
