@@ -4,6 +4,7 @@ whichever the install gives, and some of them here again on pure Python."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -13,7 +14,8 @@ from pathlib import Path
 
 import nace_cli
 
-GOLDEN = Path(__file__).parent / "golden" / "trajectories.json"
+ROOT = Path(__file__).resolve().parent.parent
+GOLDEN = ROOT / "tests" / "golden" / "trajectories.json"
 PURE_CASES = ["food-with-cat seed 2", "soccer seed 1", "sokoban-puzzle seed 2",
               "electric-fences seed 3"]
 """Golden cases run again on pure Python: a moving cat, pushes, caution, losses."""
@@ -65,3 +67,25 @@ def test_compiled_modules_are_the_ones_imported_as_extensions():
     expected = [name for name in nace_cli.COMPILED
                 if sys.modules[name].__file__.endswith(tuple(EXTENSION_SUFFIXES))]
     assert nace_cli.compiled_modules() == expected
+
+
+def test_a_module_the_build_cannot_compile_stays_pure_python(tmp_path, monkeypatch, capsys):
+    """No C compiler: the build says which module stays pure Python and goes on, where
+    setuptools' own build would fail the install."""
+    from setuptools import Distribution, Extension
+
+    spec = importlib.util.spec_from_file_location("nace_setup", ROOT / "setup.py")
+    setup_module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(setup_module)  # defines the build; setup() runs only as a script
+    source = tmp_path / "kernel.c"
+    source.write_text("int kernel(void) { return 1; }\n")
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    monkeypatch.chdir(tmp_path)
+    command = setup_module.BuildWherePossible(
+        Distribution({"ext_modules": [Extension("kernel", [str(source)])]}))
+    command.build_lib = str(tmp_path / "lib")
+    command.build_temp = str(tmp_path / "temp")
+    command.ensure_finalized()
+    command.run()
+    assert "kernel not compiled" in capsys.readouterr().err
+    assert not list((tmp_path / "lib").glob("kernel*"))
