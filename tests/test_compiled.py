@@ -37,15 +37,16 @@ print(json.dumps({"compiled": nace_cli.compiled_modules(),
 
 def test_pure_python_does_what_the_golden_trajectories_say():
     found = subprocess.run(
-        [sys.executable, "-c", PURE_RUN, str(GOLDEN), *PURE_CASES], capture_output=True, text=True, check=True,
-        env=dict(os.environ, **{nace_cli.PURE_PYTHON: "1"}))
+        [sys.executable, "-c", PURE_RUN, str(GOLDEN), *PURE_CASES], capture_output=True,
+        text=True, check=True, env=dict(os.environ, **{nace_cli.PURE_PYTHON: "1"}))
     result = json.loads(found.stdout)
     assert result["compiled"] == []
     assert result["files"] and all(name.endswith(".py") for name in result["files"])
     assert result["differences"] == {case: None for case in PURE_CASES}
 
 
-def test_a_source_edited_after_its_build_runs_as_pure_python(tmp_path, capsys):
+def test_a_source_edited_after_its_build_runs_as_pure_python(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv(nace_cli.PURE_PYTHON, raising=False)
     source = tmp_path / "predictor.py"
     built = tmp_path / ("predictor" + EXTENSION_SUFFIXES[0])
     source.write_text("VALUE = 1\n")
