@@ -7,8 +7,9 @@ the code here and, with --against, for a git revision, side by side in one run.
     python benchmarks/speed.py --against pure         # this install, and as pure Python
 
 The code measured is the installed package's (or PYTHONPATH's), compiled where the install
-compiled it (the header says how many of its modules are); a revision is measured from its
-sources, as pure Python.
+compiled it (the header says how many of its modules are); a revision is built in its
+worktree the same way (compiled where this code is and it can be, else pure Python, with a
+line saying so).
 
 Figures are the median over seeds of each run's steps per second (two runs at a time by
 default, as on the 2-core machine the targets are set for), and the slowest single step over
@@ -93,10 +94,28 @@ def other_code(against: Optional[str]) -> Iterator[Optional[Callable[[list[str]]
             subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
                             str(tree), against], check=True)
             try:
+                _compile_like_this(tree)
                 yield lambda argv: child(argv, dict(os.environ, PYTHONPATH=str(tree)), folder)
             finally:
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(tree)], check=False)
+
+
+def _compile_like_this(tree: Path) -> None:
+    """Build the revision in ``tree`` in place the way this code is built: compiled where
+    this install's agent modules are and the revision has a ``setup.py`` that compiles, so
+    that the two are measured alike; otherwise it runs as pure Python, and a line says so."""
+    import nace_cli
+
+    if not nace_cli.compiled_modules():
+        return
+    if (tree / "setup.py").exists():
+        built = subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"],
+                               cwd=tree, capture_output=True, text=True)
+        if built.returncode == 0 and any(tree.glob("nace_cli/agent/*.so")):
+            return
+    print("the revision is measured as pure Python: it does not compile here",
+          file=sys.stderr)
 
 
 def main(argv: list[str]) -> int:

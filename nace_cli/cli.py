@@ -147,6 +147,9 @@ _OPTIONS: dict[str, object] = {
         "object."),
     "deep_in_moving_worlds": (
         "With --deep-searches: search deeper also where the world moves by itself (a cat)."),
+    "deep_only_for_gains": (
+        "With --deep-searches: search deeper only where the rules could bring about a gain "
+        "from the map as it is."),
     "bold_in_moving_worlds": (
         "With --cautious-experiments: after a cautious search cut short with nothing, search "
         "without caution also where the world moves by itself."),

@@ -13,6 +13,7 @@ from typing import Optional
 
 import pytest
 
+from nace_cli.agent import agent as agent_module
 from nace_cli.agent.agent import NaceAgent
 from nace_cli.agent.config import AgentConfig
 from nace_cli.runner import AgentRun, RunResult, StepReport, prepare, run
@@ -210,6 +211,35 @@ def test_no_deeper_search_is_made_where_the_world_moves_by_itself(moving):
         moved += agent.model()[0].world_moves
     assert moved > 40  # the agent foresees the cat walk for most of the run
     assert (deepest > config.max_states + len(env.spec.actions)) is moving
+
+
+@pytest.mark.parametrize("only_for_gains", [True, False])
+def test_no_deeper_search_is_made_where_no_gain_can_come_about(only_for_gains, monkeypatch):
+    """On food, with the food out of view, no rule that foresees a reward can match: a
+    deeper search could find only something to find out further off. With
+    ``deep_only_for_gains`` none is made then; without, the searches that ran out of a
+    small budget are made again deeper, all of them with no food on the agent's map. The
+    agent eats as much either way."""
+    env = GridWorld(resolve_level("food"))
+    config = AgentConfig(max_states=300, deep_only_for_gains=only_for_gains)
+    agent = NaceAgent(env.spec, config, seed=1)
+    real = agent_module.search
+    deeper = {"food in sight": 0, "no food": 0}
+
+    def search(predictor, start, actions, age, horizon, queue_bound, max_states, *rest,
+               **named):
+        if max_states > config.max_states:
+            food = agent.codebook.codes.get("f")
+            deeper["food in sight" if food is not None and food in start.cells
+                   else "no food"] += 1
+        return real(predictor, start, actions, age, horizon, queue_bound, max_states, *rest,
+                    **named)
+
+    monkeypatch.setattr(agent_module, "search", search)
+    result = run(env, agent, 200, seed=1)
+    assert result.score >= 20
+    assert deeper["food in sight"] == 0
+    assert (deeper["no food"] == 0) is only_for_gains
 
 
 def test_the_agent_pays_for_fences_that_open_a_shorter_way_to_food():

@@ -164,6 +164,28 @@ def test_a_reward_foreseen_by_a_weaker_rule_is_not_hidden_by_a_stronger_one():
     assert predicted.reward == 1 and predicted.desired
 
 
+def test_a_gain_is_possible_only_where_its_rule_can_match_in_full():
+    """The rule for eating reads the agent and the food: with the food gone from the map no
+    gain can come about, unless another rule brings food about from what the map holds
+    (a cupboard that gives food)."""
+    belief = Belief((3, 7), Codebook())
+    seen(belief, """
+        ooooooo
+        o x f*o
+        ooooooo""", (1, 2))
+    codes = belief.codebook.codes
+    eat = (rule("right", {(0, 0): "x", (1, 0): "f"}, "x", reward=1), 0.9)
+    predictor, start = predictor_and_start(belief, [eat], "x")
+    assert predictor.gain_possible(start.cells)
+    eaten = start.cells.replace(bytes([codes["f"]]), bytes([codes[" "]]))
+    assert not predictor.gain_possible(eaten)
+    cupboard = (rule("left", {(0, 0): "*", (-1, 0): "x"}, "f"), 0.9)
+    with_cupboard, _ = predictor_and_start(belief, [eat, cupboard], "x")
+    assert with_cupboard.gain_possible(eaten)
+    without_cupboard = eaten.replace(bytes([codes["*"]]), bytes([codes[" "]]))
+    assert not with_cupboard.gain_possible(without_cupboard)
+
+
 def learn_one_step(before: str, after: str, agent_at, agent_after, action: str) -> Knowledge:
     drawn = rows(before)
     belief = Belief((len(drawn), len(drawn[0])), Codebook())

@@ -743,10 +743,13 @@ class NaceAgent:
         bring across a wide room takes more states than a room's width). One that finds
         nothing either is not made again until the rules change, or ``deep_wait`` steps on.
         Unless ``deep_in_moving_worlds``, none is made where the rules foresee the world
-        change by itself (``Predictor.world_moves``)."""
+        change by itself (``Predictor.world_moves``); with ``deep_only_for_gains``, none where
+        no gain can come about (``Predictor.gain_possible``)."""
         config = self.config
         if predictor.world_moves and not config.deep_in_moving_worlds:
             return found  # more states would go to the world's moves, not the agent's
+        if config.deep_only_for_gains and not predictor.gain_possible(start.cells):
+            return found  # no gain can come about, however deep the search
         rules = predictor.signature[0]
         if self._deep_failed is not None and self._deep_failed[0] == rules and \
                 self._steps - self._deep_failed[1] < config.deep_wait:

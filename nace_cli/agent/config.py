@@ -35,6 +35,11 @@ class AgentConfig:
     change by itself (a cat walking). There every state of a search is new, and the states
     go to the world's moves, not to the agent's choices: a deeper search there seldom finds
     anything, and can take most of a minute."""
+    deep_only_for_gains: bool = True
+    """With ``deep_searches``: search deeper only where the rules could bring about a gain
+    from the map as it is (``Predictor.gain_possible``): where every rule that foresees a
+    reward reads a value the map does not hold (food out of view), a deeper search could
+    find only something to find out further away, which exploring finds as well."""
     bold_in_moving_worlds: bool = False
     """With ``cautious_experiments``: where a cautious search ran out of budget with nothing
     worth following, search again without caution even where the rules foresee the world
@@ -323,6 +328,7 @@ PAPER_SETTINGS = {
     "borrowed_loads": False,
     "deep_searches": False,
     "deep_past_strands": False,
+    "deep_only_for_gains": False,
     "brief_curiosity": False,
     "sights_unstick": False,
     "curious_sights": False,

@@ -230,11 +230,19 @@ class Predictor:
         self.world_moves = False
         """Whether some rule foresees the world change a cell by itself: a rule not about the
         agent that does more than keep a cell as it is (a cat walking, a ball rolling)."""
+        self._makers: list[tuple[frozenset, int]] = []
+        """For each rule: the values it reads and the value it brings about."""
+        self._gainers: list[frozenset] = []
+        """For each rule that foresees a reward: the values it reads."""
         for order, (rule, expectation) in enumerate(rules):
             compiled = self._compile(rule, order, expectation, codes, where, doubtful,
                                      compiled_parts)
             if compiled is None:
                 continue
+            reads = frozenset(code for _, code in compiled.conditions)
+            self._makers.append((reads, compiled.result))
+            if rule.reward > 0:
+                self._gainers.append(reads)
             if not compiled.about_self and not compiled.inert:
                 self.world_moves = True
             if rule.reward > 0:
@@ -321,6 +329,28 @@ class Predictor:
         parts[1] = CompiledRule(rule, order, conditions, result, expectation, at, reach, own,
                                 sources, doubt, inert, about_self, layouts)
         return parts[1]
+
+    def gain_possible(self, cells: bytes) -> bool:
+        """Whether the rules could bring about a gain from ``cells`` at all: whether some
+        rule that foresees a reward, or the objective, reads only values that the map holds
+        or that rules reading only such values bring about (what is carried is not
+        considered). A gain is foreseen for certain only where its rule matches in full, so
+        where none can, a search of any depth finds none: food out of view, say."""
+        if not self.can_gain:
+            return False
+        held = set(cells)
+        makers = self._makers
+        grew = True
+        while grew:
+            grew = False
+            for reads, result in makers:
+                if result not in held and reads <= held:
+                    held.add(result)
+                    grew = True
+        if self.objective is not None and self.objective[0] in held and \
+                self.objective[1] in held:
+            return True
+        return any(reads <= held for reads in self._gainers)
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
         """Whether some rule says what this action does to the agent or next to it."""
