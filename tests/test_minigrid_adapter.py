@@ -486,3 +486,52 @@ def test_a_key_of_a_colour_never_carried_does_not_leave_the_agent_unable_to_move
     assert run_figure(borrowed) > 0.9 > 0.8 > run_figure(without)
     assert max(e.length for e in without.episodes) >= 250  # one episode timed out
     assert max(e.length for e in borrowed.episodes) < 250
+
+
+@pytest.mark.parametrize("fresh", [True, False])
+def test_a_move_ends_with_its_turn_where_the_way_filled_while_the_agent_turned(fresh):
+    """On Dynamic-Obstacles an obstacle can walk into the cell a move goes into while the
+    agent turns toward it, and MiniGrid penalises the step forward into it. The step was
+    chosen on what the agent saw before it turned: with ``fresh_steps`` the move ends with
+    the turn, and the agent is shown what came into its way. (Here the room's own obstacles
+    are taken out and a ball is put into the way during the turn, so that it happens for
+    sure.)"""
+    from minigrid.core.world_object import Ball
+
+    world = MiniGridWorld("MiniGrid-Dynamic-Obstacles-5x5-v0", fresh_steps=fresh)
+    world.reset(0)
+    for obstacle in world.core.obstacles:
+        world.core.grid.set(*obstacle.cur_pos, None)
+    world.core.obstacles = []
+    place(world, 1, 1, "up")
+    real_step = world.env.step
+
+    def step(action):
+        outcome = real_step(action)
+        if world.core.step_count == 1:  # the turn toward the right, seen with the ball
+            world.core.grid.set(2, 1, Ball())
+            return (world.core.gen_obs(), *outcome[1:])
+        return outcome
+
+    world.env.step = step
+    world.core.step_count = 0
+    observation = world.step("right")
+    assert world.core.agent_dir == HEADING["right"] and observation.agent == (1, 1)
+    assert observation.window[1 - observation.origin[0]][2 - observation.origin[1]] == "o"
+    # without it the agent steps forward into the ball, a collision that ends the episode
+    assert observation.timesteps == (1 if fresh else 2)
+    assert (observation.reward, observation.episode_end) == ((0, False) if fresh else (-1, True))
+    assert ("the way changed while turning" in observation.events) is fresh
+
+
+def test_where_nothing_moves_a_move_that_turns_always_steps():
+    """Without anything moving by itself the cell ahead cannot change during a turn:
+    ``fresh_steps`` changes no step of a run on a static environment."""
+    actions = ("down", "right", "up", "left", "left", "down", "right", "right")
+    cells = []
+    for fresh in (True, False):
+        world = MiniGridWorld("MiniGrid-Empty-8x8-v0", fresh_steps=fresh)
+        world.reset(0)
+        cells.append([(world.step(action).agent, world.steps) for action in actions])
+    assert cells[0] == cells[1]
+    assert len({cell for cell, _ in cells[0]}) > 3

@@ -16,7 +16,8 @@ How things map (``docs/minigrid.md`` has the whole table):
 - The action ``right`` turns the agent to face east (0, 1 or 2 turns), then, only where it can
   matter, picks up what lies ahead (hands empty and something to pick up) or toggles the door
   ahead (a closed door, or a locked one while carrying the key of its colour), then steps
-  forward. Every one of
+  forward, unless the cell it goes into changed while it turned (an obstacle walked in):
+  then the move ends with the turns (``fresh_steps``). Every one of
   those MiniGrid actions is an environment timestep and is counted in ``timesteps``.
 - Action modes (:data:`VERBS`) add actions done facing a way, ``VERB-DIRECTION``: turn to face
   it, then MiniGrid's drop (``moves+drop``), or its pick up, drop or toggle (``explicit``,
@@ -158,7 +159,7 @@ class MiniGridWorld:
     """One MiniGrid environment, as the NACE agent sees it."""
 
     def __init__(self, env_id: str, slippery: Optional[float] = None,
-                 actions: Optional[str] = None) -> None:
+                 actions: Optional[str] = None, fresh_steps: bool = True) -> None:
         gymnasium, minigrid_env = _modules()
         known = environment_ids()
         if env_id not in known:
@@ -184,6 +185,11 @@ class MiniGridWorld:
         """The action mode in use: one of :data:`VERBS` (``auto`` resolved)."""
         self.implicit = self.action_mode != "explicit"
         """Whether a move picks up and toggles where that can matter."""
+        self.fresh_steps = fresh_steps
+        """Whether a move that turns first ends with the turns where the cell it goes into
+        changed while the agent turned (an obstacle walked into it): the step forward was
+        chosen on what the agent saw before the turns, and is not made on what it has not
+        seen. Where nothing moves by itself this never happens."""
         self.actions = ACTIONS + tuple(f"{verb}-{move}" for verb in VERBS[self.action_mode]
                                        for move in ACTIONS)
         self.spec = EnvSpec(
@@ -254,10 +260,14 @@ class MiniGridWorld:
 
         quarter_turns = (HEADING[move] - int(core.agent_dir)) % 4  # clockwise
         turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
+        into = self._cell_toward(move) if turns and self.fresh_steps and not verb else None
         for turn in turns:
             act(turn)
             if terminated or truncated:
                 break
+        stale = into is not None and self._cell_toward(move) != into
+        if stale:
+            events.append("the way changed while turning")
         if verb and not (terminated or truncated):
             held, before = self._held(), self._ahead()
             act(VERB_ACTION[verb])
@@ -269,7 +279,7 @@ class MiniGridWorld:
             elif after[0] == DOOR and after[2] != before[2]:
                 events.append(f"{'opened' if after[2] == OPEN else 'closed'} the "
                               f"{colour_name(after[1])} door")
-        elif self.implicit and not (terminated or truncated):
+        elif self.implicit and not (terminated or truncated or stale):
             ahead = self._ahead()
             held = self._held()
             if ahead[0] in (KEY, BALL, BOX) and held is None and PICKUP < self.offered:
@@ -282,7 +292,7 @@ class MiniGridWorld:
                 act(TOGGLE)
                 if self._ahead()[2] == OPEN:
                     events.append(f"opened the {colour_name(ahead[1])} door")
-        if not verb and not (terminated or truncated):
+        if not verb and not (terminated or truncated or stale):
             act(FORWARD)
         reward = 0
         if payoff > 0:
@@ -313,6 +323,17 @@ class MiniGridWorld:
         """The agent's map cell ``(row, col)``, as plain ints."""
         x, y = self.core.agent_pos
         return int(y), int(x)
+
+    def _cell_toward(self, move: str) -> tuple[int, ...]:
+        """What the grid holds in the cell next to the agent the way ``move`` goes, encoded
+        (empty: nothing, or outside the grid)."""
+        x, y = self.core.agent_pos
+        drow, dcol = STEP[HEADING[move]]
+        col, row = int(x) + dcol, int(y) + drow
+        if not (0 <= col < self.core.width and 0 <= row < self.core.height):
+            return ()
+        cell = self.core.grid.get(col, row)
+        return () if cell is None else tuple(int(v) for v in cell.encode())
 
     def _held(self) -> Optional[tuple[int, int, int]]:
         """The carried object, encoded ``(type, colour, state)``; None for empty hands."""
