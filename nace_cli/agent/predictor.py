@@ -69,9 +69,18 @@ class CompiledRule:
 
     size: int = field(init=False)
     """How many preconditions the rule has (kept, not counted: ranking reads it constantly)."""
+    checks: tuple[tuple[int, int, int], ...] = field(init=False, repr=False)
+    """Each precondition as ``(offset, code, reach)``, as matching reads them."""
+    ceiling: tuple = field(init=False, repr=False)
+    """The rank the rule has where it matches in full, the best it can have anywhere."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "size", len(self.conditions))
+        object.__setattr__(self, "checks", tuple(
+            (delta, code, reach)
+            for (delta, code), reach in zip(self.conditions, self.reach, strict=True)))
+        object.__setattr__(self, "ceiling",
+                           (1.0, self.size, 0, self.expectation, -self.order))
 
     @property
     def changes_values(self) -> bool:
@@ -557,23 +566,30 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         cell = q - anchor
         if compiled.where is not None and compiled.where != cell:
             continue
-        if compiled.own is not None and cells[cell] != compiled.own and not (
-                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
+        own = compiled.own
+        if own is not None and cells[cell] != own and not (
+                in_the_way and cells[cell] == encounter_code and
+                _in_the_way(cells, cell, compiled, encounter_code)):
             continue
+        held = best.get(-anchor)
+        arriving = agent is not None and anchor != 0 and compiled.result == agent
+        if held is not None and not arriving and held[0] > compiled.ceiling:
+            continue  # held by a rule ranked above the best this one can be
         matched = 0
         far = 0
-        for (delta, code), reach in zip(compiled.conditions, compiled.reach, strict=True):
+        for delta, code, reach in compiled.checks:
             if cells[cell + delta] == code:
                 matched += 1
             else:
                 far += reach
-        rank = (matched / compiled.size, compiled.size, far, compiled.expectation, -compiled.order)
-        if agent is not None and anchor != 0 and compiled.result == agent and \
-                (arrival is None or rank[0] > arrival) and all(
-                    _untried(cells[cell + delta], code, walked_into)
-                    for delta, code in compiled.conditions):
-            arrival = rank[0]  # it fails only where the agent has not seen, or not tried
-        held = best.get(-anchor)
+        share = matched / compiled.size
+        if arriving and (arrival is None or share > arrival) and all(
+                _untried(cells[cell + delta], code, walked_into)
+                for delta, code in compiled.conditions):
+            arrival = share  # it fails only where the agent has not seen, or not tried
+        if held is not None and share < held[0][0]:
+            continue  # ranks compare by the share first: it cannot win the cell
+        rank = (share, compiled.size, far, compiled.expectation, -compiled.order)
         if held is None or rank > held[0]:
             best[-anchor] = (rank, compiled)
     if not best:
