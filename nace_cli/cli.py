@@ -194,6 +194,9 @@ _OPTIONS: dict[str, object] = {
         "Drop no rules at random after a step that changed nothing but showed cells never "
         "seen."),
     "safe_babble": "With no plan, act at random among the actions foreseen to lose nothing.",
+    "weakest_loss_babble": (
+        "With --safe-babble: where every action is foreseen to lose, babble one whose loss "
+        "is the least established."),
     "paid_shortcuts": "Go to a gain through a certain loss when the steps saved are worth more.",
     "cautious_experiments": (
         "Never move an object for good out of curiosity (a ball against a wall)."),

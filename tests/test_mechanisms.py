@@ -639,3 +639,32 @@ def test_a_step_without_a_plan_takes_none_of_the_actions_foreseen_to_lose():
 
     assert babbled(AgentConfig()) == {"left", "up", "down"}
     assert babbled(AgentConfig(safe_babble=False)) == {"left", "up", "down", "right"}
+
+
+def test_where_every_action_is_foreseen_to_lose_the_agent_tries_the_least_established_loss():
+    """Boxed in by walls that hurt, where three of them have hurt many times and the fourth
+    once (an obstacle may have walked in): with ``weakest_loss_babble`` the agent tries the
+    one seen once, the only way to find out whether it was a coincidence; without, any."""
+    spec = EnvSpec("boxed", MOVES, ("score",), (3, 3), (3, 3), True, True, None)
+    boxed = rows("""
+        ooo
+        oxo
+        ooo""")
+    hurts = {action: rule(action, {(0, 0): "x", way: "o"}, "x", reward=-1)
+             for action, way in (("left", (-1, 0)), ("right", (1, 0)), ("up", (0, -1)),
+                                 ("down", (0, 1)))}
+
+    def babbled(config: AgentConfig) -> set[str]:
+        chosen = set()
+        for seed in range(30):
+            agent = NaceAgent(spec, config, seed=seed)
+            agent.start(Observation(boxed, (0, 0), (1, 1), (0,), 0, False))
+            agent.knowledge.rules = {hurt: Evidence(1 if action == "down" else 9, 0)
+                                     for action, hurt in hurts.items()}
+            decision = agent.decide()
+            assert decision.behaviour == "BABBLE" and decision.expected.avoided
+            chosen.add(decision.action)
+        return chosen
+
+    assert babbled(AgentConfig()) == {"down"}
+    assert babbled(AgentConfig(weakest_loss_babble=False)) == {"left", "right", "up", "down"}

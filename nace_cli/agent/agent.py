@@ -605,18 +605,38 @@ class NaceAgent:
 
     def _babble(self, predictor: Predictor, start: Prediction) -> str:
         """A random action: with ``safe_babble``, one of those the rules foresee no loss
-        of, where some are and some are not (otherwise, and without it, one of all of
-        them, drawn as the paper's agent draws it)."""
+        of, where some are and some are not; where every action is foreseen to lose, with
+        ``weakest_loss_babble``, one of those whose loss is the least established
+        (:meth:`_loss_backing`). Otherwise, and without them, one of all of them, drawn as
+        the paper's agent draws it."""
         actions = self.spec.actions
         if self.config.safe_babble:
             safe = []
+            doubts: dict[str, float] = {}
             for action in actions:
                 predicted = predictor.predict(start.cells, start.anchors, start.inventory, action)
                 if predicted is None or not predicted.avoided:
                     safe.append(action)
+                elif self.config.weakest_loss_babble:
+                    doubts[action] = self._loss_backing(predicted)
             if safe and len(safe) < len(actions):
                 actions = tuple(safe)
+            elif not safe and doubts:
+                weakest = min(doubts.values())
+                actions = tuple(action for action in actions if doubts[action] == weakest)
         return actions[int(self.rng.integers(len(actions)))]
+
+    def _loss_backing(self, predicted: Prediction) -> float:
+        """How well established the loss a prediction foresees is: the truth expectation of
+        the best-established rule behind it that foresees a loss."""
+        rules = self.knowledge.rules
+        backing = 0.0
+        for compiled, _ in (predicted.applied or {}).values():
+            if compiled.rule.reward < 0:
+                evidence = rules.get(compiled.rule)
+                if evidence is not None and evidence.expectation > backing:
+                    backing = evidence.expectation
+        return backing
 
     def _age_function(self) -> Callable[[Prediction], int]:
         """How long ago the agent's cell in a predicted state was seen: what exploring seeks."""

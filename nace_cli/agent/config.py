@@ -135,6 +135,11 @@ class AgentConfig:
     """A step with no plan (babbling) takes a random action of those the rules foresee no
     loss of, where some are and some are not; where all or none are, any action, drawn as
     the paper's agent draws it."""
+    weakest_loss_babble: bool = True
+    """With ``safe_babble``: where every action is foreseen to lose, babble one of those
+    whose foreseen loss rests on the least established rule (the lowest truth expectation).
+    A loss seen once may have been a coincidence (an obstacle that happened to walk in), and
+    a loss foreseen is never tried otherwise, so nothing else would ever find that out."""
     doubt_overdue_plans: bool = True
     """When plans to a gain have gone on past the step the first of them promised it, plan as
     after a step that changed nothing: each rule left out at random by how unsure it is."""
@@ -333,6 +338,7 @@ PAPER_SETTINGS = {
     "sights_unstick": False,
     "curious_sights": False,
     "safe_babble": False,
+    "weakest_loss_babble": False,
     "doubt_overdue_plans": False,
     "paid_shortcuts": False,
     "cautious_experiments": False,
