@@ -121,6 +121,11 @@ class AnchorGroup:
         self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
                       self.row_span[1] * w + 1, w)
         self.others_sorted = tuple(sorted(self.others))
+        self.unpacked = tuple(
+            (anchor, -anchor, compiled, compiled.where, compiled.own, compiled.ceiling,
+             compiled.checks, compiled.result, compiled.size)
+            for anchor, compiled in self.entries)
+        """The entries with what matching reads of each rule at hand, in the same order."""
 
 
 def _split(flat: int, width: int) -> tuple[int, int]:
@@ -562,36 +567,35 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     arrival = None  # the best score of a rule that puts the agent into another cell
     agent = persistent_code if persistent_code is not None and \
         cells[q] == persistent_code else None
-    for anchor, compiled in group.entries:
+    for anchor, relative, compiled, where, own, ceiling, checks, result, size in group.unpacked:
         cell = q - anchor
-        if compiled.where is not None and compiled.where != cell:
+        if where is not None and where != cell:
             continue
-        own = compiled.own
         if own is not None and cells[cell] != own and not (
                 in_the_way and cells[cell] == encounter_code and
                 _in_the_way(cells, cell, compiled, encounter_code)):
             continue
-        held = best.get(-anchor)
-        arriving = agent is not None and anchor != 0 and compiled.result == agent
-        if held is not None and not arriving and held[0] > compiled.ceiling:
+        held = best.get(relative)
+        arriving = agent is not None and anchor != 0 and result == agent
+        if held is not None and not arriving and held[0] > ceiling:
             continue  # held by a rule ranked above the best this one can be
         matched = 0
         far = 0
-        for delta, code, reach in compiled.checks:
+        for delta, code, reach in checks:
             if cells[cell + delta] == code:
                 matched += 1
             else:
                 far += reach
-        share = matched / compiled.size
+        share = matched / size
         if arriving and (arrival is None or share > arrival) and all(
                 _untried(cells[cell + delta], code, walked_into)
-                for delta, code in compiled.conditions):
+                for delta, code, _ in checks):
             arrival = share  # it fails only where the agent has not seen, or not tried
         if held is not None and share < held[0][0]:
             continue  # ranks compare by the share first: it cannot win the cell
-        rank = (share, compiled.size, far, compiled.expectation, -compiled.order)
+        rank = (share, size, far, compiled.expectation, -compiled.order)
         if held is None or rank > held[0]:
-            best[-anchor] = (rank, compiled)
+            best[relative] = (rank, compiled)
     if not best:
         return (), None, None
     # a rule that only keeps some other cell as it is does not set the bar: that the wall
