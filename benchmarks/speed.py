@@ -31,6 +31,7 @@ import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import Callable, Iterator, Optional
 
@@ -112,7 +113,8 @@ def _compile_like_this(tree: Path) -> None:
     if (tree / "setup.py").exists():
         built = subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"],
                                cwd=tree, capture_output=True, text=True)
-        if built.returncode == 0 and any(tree.glob("nace_cli/agent/*.so")):
+        if built.returncode == 0 and any(path.name.endswith(tuple(EXTENSION_SUFFIXES))
+                                         for path in (tree / "nace_cli" / "agent").iterdir()):
             return
     print("the revision is measured as pure Python: it does not compile here",
           file=sys.stderr)

@@ -244,19 +244,16 @@ class Predictor:
         self.world_moves = False
         """Whether some rule foresees the world change a cell by itself: a rule not about the
         agent that does more than keep a cell as it is (a cat walking, a ball rolling)."""
-        self._makers: list[tuple[frozenset, int]] = []
-        """For each rule: the values it reads and the value it brings about."""
-        self._gainers: list[frozenset] = []
-        """For each rule that foresees a reward: the values it reads."""
+        self._compiled: list[CompiledRule] = []
+        self._makers: Optional[list[tuple[frozenset, int, bool]]] = None
+        """For each rule, once :meth:`gain_possible` is first asked: the values it reads, the
+        value it brings about and whether it foresees a reward."""
         for order, (rule, expectation) in enumerate(rules):
             compiled = self._compile(rule, order, expectation, codes, where, doubtful,
                                      compiled_parts)
             if compiled is None:
                 continue
-            reads = frozenset(code for _, code in compiled.conditions)
-            self._makers.append((reads, compiled.result))
-            if rule.reward > 0:
-                self._gainers.append(reads)
+            self._compiled.append(compiled)
             if not compiled.about_self and not compiled.inert:
                 self.world_moves = True
             if rule.reward > 0:
@@ -352,19 +349,23 @@ class Predictor:
         where none can, a search of any depth finds none: food out of view, say."""
         if not self.can_gain:
             return False
-        held = set(cells)
         makers = self._makers
+        if makers is None:
+            makers = self._makers = [
+                (frozenset(code for _, code in compiled.conditions), compiled.result,
+                 compiled.rule.reward > 0) for compiled in self._compiled]
+        held = set(cells)
         grew = True
         while grew:
             grew = False
-            for reads, result in makers:
+            for reads, result, _ in makers:
                 if result not in held and reads <= held:
                     held.add(result)
                     grew = True
         if self.objective is not None and self.objective[0] in held and \
                 self.objective[1] in held:
             return True
-        return any(reads <= held for reads in self._gainers)
+        return any(gains and reads <= held for reads, _, gains in makers)
 
     def knows(self, action: str, inventory: tuple[int, ...]) -> bool:
         """Whether some rule says what this action does to the agent or next to it."""
