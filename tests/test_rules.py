@@ -1116,3 +1116,57 @@ def test_of_experiments_equally_unsure_the_search_takes_the_one_worth_most(windo
                    sights=None if window is None else (window, 2.0, worth))
     assert found.curious.actions == chosen and found.curious.score < 0.9
     assert all(len(actions) <= 2 + (window or 0) for actions in asked)
+
+
+@pytest.mark.parametrize("few", [0, 3, 10_000])
+def test_weighing_finds_the_same_cells_whichever_way_a_rule_is_matched(few, monkeypatch):
+    """A rule's matches are checked one by one where its rarest value stands, or over the
+    whole map at once where its values are all common: on random maps and rules, both count
+    what a plain cell-by-cell reading counts."""
+    from nace_cli.agent.hypothesizer import IN_REACH, _Matcher
+    from nace_cli.agent.observer import StepChanges
+
+    monkeypatch.setattr(_Matcher, "FEW", few)
+    rng = np.random.default_rng(5)
+    glyphs = [" ", "#", "o", "@", "*"]
+    codes = {g: i + 1 for i, g in enumerate(glyphs)}
+    height, width = 6, 7
+    for trial in range(60):
+        before = np.zeros((height + 2 * PAD, width + 2 * PAD), dtype=np.uint8)
+        weights = [0.5, 0.3, 0.12, 0.05, 0.03]
+        before[PAD - 1:PAD + height + 1, PAD - 1:PAD + width + 1] = rng.choice(
+            [1, 2, 3, 4, 5], size=(height + 2, width + 2), p=weights)
+        after = before.copy()
+        flips = rng.random(after.shape) < 0.2
+        after[flips] = rng.choice([1, 2, 3, 4, 5], size=int(flips.sum()))
+        attended = rng.random((height, width)) < 0.85
+        changed = attended & (before[PAD:-PAD, PAD:-PAD] != after[PAD:-PAD, PAD:-PAD])
+        mismatched = attended & (rng.random((height, width)) < 0.1)
+        step = StepChanges("left", before, after, attended, changed, mismatched, (0,), (0,),
+                           (0, 0))
+        attention = changed | mismatched
+        matcher = _Matcher(step, attention)
+        for _ in range(20):
+            count = int(rng.integers(1, 4))
+            offsets = [IN_REACH[i] for i in rng.choice(len(IN_REACH), count, replace=False)]
+            conditions = tuple(sorted((dr, dc, glyphs[int(rng.choice(5, p=weights))])
+                                      for dr, dc in offsets))
+            result = int(rng.integers(1, 6))
+            where = (int(rng.integers(height)), int(rng.integers(width))) \
+                if rng.random() < 0.2 else None
+            values_wrong = bool(rng.random() < 0.2)
+            rule = Rule("left", (0,), conditions, glyphs[result - 1], 0, (0,), where)
+            wrongs = rights = matched = 0
+            for r in range(height):
+                for c in range(width):
+                    if not attended[r, c] or (where is not None and (r, c) != where) or any(
+                            before[PAD + r + dr, PAD + c + dc] != codes[g]
+                            for dr, dc, g in conditions):
+                        continue
+                    matched += 1
+                    if values_wrong or after[PAD + r, PAD + c] != result:
+                        wrongs += 1
+                    elif attention[r, c]:
+                        rights += 1
+            expected = (wrongs, rights) if matched else None
+            assert matcher.count(rule, codes, result, values_wrong) == expected, (trial, rule)

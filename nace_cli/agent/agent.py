@@ -404,7 +404,7 @@ class NaceAgent:
         self.focus.update(belief.inner, step.changed, self.codebook, belief.agent)
         if step.changed.any():
             inner = step.before[PAD:PAD + belief.height, PAD:PAD + belief.width]
-            changing = np.unique(inner[step.changed]).tolist()
+            changing = set(inner[step.changed].tolist())
             self._met.update(changing)
             self._changing.update(changing)
 
@@ -532,10 +532,17 @@ class NaceAgent:
     def present(self, predictor: Predictor) -> Prediction:
         """The current belief as the planner's starting state."""
         belief = self.belief
-        focus = predictor.focus_codes
         inner = belief.inner
-        anchors = tuple(belief.flat((int(r), int(c)))
-                        for r, c in np.argwhere(np.isin(inner, list(focus))))
+        held = None
+        for code in predictor.focus_codes:
+            if held is None:
+                held = inner == code
+            else:
+                held |= inner == code
+        width, stride = belief.width, belief.padded_width
+        anchors = () if held is None else \
+            tuple((i // width + PAD) * stride + i % width + PAD
+                  for i in np.flatnonzero(held).tolist())
         return Prediction(belief.cells(), anchors, belief.inventory, 1.0, 0.0, False)
 
     def model(self) -> tuple[Predictor, Prediction]:

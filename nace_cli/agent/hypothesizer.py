@@ -53,7 +53,7 @@ class Focus:
     def update(self, inner: np.ndarray, changed: np.ndarray, codebook: Codebook,
                agent: tuple[int, int]) -> None:
         counts = np.bincount(inner.ravel(), minlength=len(codebook.glyphs))
-        changed_codes = set(np.unique(inner[changed]).tolist()) if changed.any() else set()
+        changed_codes = set(inner[changed].tolist())
         for code in np.flatnonzero(counts == 1).tolist():
             if code == UNKNOWN:
                 continue
@@ -245,29 +245,23 @@ class Hypothesizer:
 
     # --- evidence -------------------------------------------------------------------------
     def _weigh(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook) -> None:
-        before, after = step.before, step.after
-        height, width = step.attended.shape
-        inner = (slice(PAD, PAD + height), slice(PAD, PAD + width))
-        new = after[inner]
         attention = step.changed | step.mismatched
         if not self.config.attentional_bias:
             attention = step.attended
         cap = self.config.evidence_cap
+        where = _Matcher(step, attention)
+        codes = codebook.codes
         for rule, evidence in list(knowledge.rules.items()):
             if rule.action != step.action or rule.inventory != step.inventory_before:
                 continue
-            mask = self._matches(rule, before, step.attended, codebook)
-            if mask is None or not mask.any():
-                continue
-            result = codebook.codes.get(rule.result)
-            wrong = mask & (new != result)
+            result = codes.get(rule.result)
             claims_values = rule.reward != 0 or rule.inventory_after != rule.inventory
             values_wrong = claims_values and (rule.reward != step.reward or
                                               rule.inventory_after != step.inventory_after)
-            if values_wrong:
-                wrong = mask
-            right = mask & ~wrong & attention
-            wrongs, rights = int(wrong.sum()), int(right.sum())
+            counted = where.count(rule, codes, result, values_wrong)
+            if counted is None:
+                continue
+            wrongs, rights = counted
             family = [evidence]
             if self.config.shared_turns and self.rotations and rule.where is None and \
                     direction_word(rule.action) and (wrongs or rights):
@@ -298,23 +292,6 @@ class Hypothesizer:
                     and rule.reward == step.reward and rule.inventory_after == step.inventory_after:
                 relied[rule] = relied.get(rule, 0) + 1
                 knowledge.last_step.relied.add(rule)
-
-    @staticmethod
-    def _matches(rule: Rule, grid: np.ndarray, attended: np.ndarray,
-                 codebook: Codebook) -> Optional[np.ndarray]:
-        """Where on the (unpadded) map all of the rule's preconditions hold in ``grid``."""
-        height, width = attended.shape
-        mask = attended.copy()
-        for dr, dc, glyph in rule.conditions:
-            code = codebook.codes.get(glyph)
-            if code is None:
-                return None
-            mask &= grid[PAD + dr:PAD + dr + height, PAD + dc:PAD + dc + width] == code
-        if rule.where is not None:
-            only = np.zeros_like(mask)
-            only[rule.where] = mask[rule.where]
-            mask = only
-        return mask
 
     # --- rule creation --------------------------------------------------------------------
     def _clusters(self, step: StepChanges, codebook: Codebook, focus: Focus,
@@ -577,6 +554,91 @@ class Hypothesizer:
                     if action != rule.action:
                         knowledge.add(rule.for_action(action), observed=False,
                                        rivals_count=self.rivals_count)
+
+
+class _Matcher:
+    """Where rules match on one step's map before it, and how their consequences fared.
+
+    A rule's matches are looked for where the rarest of the values its preconditions read
+    stands (the agent's own value stands in one cell): each such cell is checked directly,
+    and only a rule whose every value is common is matched over the whole map at once. Both
+    ways find the same cells."""
+
+    FEW = 32
+    """At most this many cells to check one by one; more, and the map is compared whole."""
+
+    def __init__(self, step: StepChanges, attention: np.ndarray) -> None:
+        self.step = step
+        self.attention = attention
+        height, width = step.attended.shape
+        self.height, self.width = height, width
+        self.stride = width + 2 * PAD
+        self.before = step.before.ravel().tolist()
+        self.after = step.after.ravel().tolist()
+        self.counts = np.bincount(step.before.ravel()).tolist()
+        self.attended = step.attended
+        self.at: dict[int, list[int]] = {}  # where each value stands (padded, flat), as asked
+
+    def count(self, rule: Rule, codes: dict, result: Optional[int],
+              values_wrong: bool) -> Optional[tuple[int, int]]:
+        """How many of the cells where ``rule`` matches (seen both before and after the step)
+        came out otherwise than it says, and how many as it says and drew attention (changed,
+        or foreseen otherwise); None where it matches nowhere."""
+        conditions = []
+        for dr, dc, glyph in rule.conditions:
+            code = codes.get(glyph)
+            if code is None:
+                return None
+            conditions.append((dr * self.stride + dc, code))
+        counts = self.counts
+        rarest = min(conditions, key=lambda c: counts[c[1]] if c[1] < len(counts) else 0)
+        seen = counts[rarest[1]] if rarest[1] < len(counts) else 0
+        if rule.where is not None:
+            r, c = rule.where
+            cells = [(PAD + r) * self.stride + PAD + c]
+        elif seen == 0:
+            return None
+        elif seen <= self.FEW:
+            at = self.at.get(rarest[1])
+            if at is None:
+                at = self.at[rarest[1]] = np.flatnonzero(
+                    self.step.before.ravel() == rarest[1]).tolist()
+            cells = [p - rarest[0] for p in at]
+        else:
+            return self._count_whole(rule, conditions, result, values_wrong)
+        before, after, attended, attention = self.before, self.after, self.attended, \
+            self.attention
+        stride, height, width = self.stride, self.height, self.width
+        wrongs = rights = 0
+        matched = False
+        for q in cells:
+            r, c = divmod(q, stride)
+            r -= PAD
+            c -= PAD
+            if not (0 <= r < height and 0 <= c < width) or not attended[r, c]:
+                continue
+            if any(before[q + offset] != code for offset, code in conditions):
+                continue
+            matched = True
+            if values_wrong or after[q] != result:
+                wrongs += 1
+            elif attention[r, c]:
+                rights += 1
+        return (wrongs, rights) if matched else None
+
+    def _count_whole(self, rule: Rule, conditions: list[tuple[int, int]],
+                     result: Optional[int], values_wrong: bool) -> Optional[tuple[int, int]]:
+        step, height, width = self.step, self.height, self.width
+        grid = step.before
+        mask = self.attended.copy()
+        for (dr, dc, _), (_, code) in zip(rule.conditions, conditions):
+            mask &= grid[PAD + dr:PAD + dr + height, PAD + dc:PAD + dc + width] == code
+        if not mask.any():
+            return None
+        new = step.after[PAD:PAD + height, PAD:PAD + width]
+        wrong = mask if values_wrong else mask & (new != result)
+        right = mask & ~wrong & self.attention
+        return int(wrong.sum()), int(right.sum())
 
 
 def _known_more(knowledge: Knowledge, step: StepChanges, codebook: Codebook,
