@@ -92,6 +92,17 @@ def glyph_of(kind: int, colour: int, state: int) -> str:
     return PLAIN.get(kind, UNKNOWN_TYPE)
 
 
+_GLYPHS: dict[tuple[int, int, int], str] = {}
+
+
+def _glyph_known(kind: int, colour: int, state: int) -> str:
+    """:func:`glyph_of`, each encoding worked out once."""
+    glyph = _GLYPHS.get((kind, colour, state))
+    if glyph is None:
+        glyph = _GLYPHS[(kind, colour, state)] = glyph_of(kind, colour, state)
+    return glyph
+
+
 def colour_name(colour: int) -> str:
     return COLOURS[colour] if 0 <= colour < len(COLOURS) else "unknown-coloured"
 
@@ -363,6 +374,7 @@ class MiniGridWorld:
         forward = STEP[int(self.core.agent_dir)]
         rightward = (forward[1], -forward[0])  # a quarter turn clockwise of forward
         height, width = self.spec.map_shape
+        encoded = image.reshape(size * size, -1).tolist()  # [i * size + j]: (type, colour, state)
         cells = {}
         for i in range(size):          # across the view, left to right as the agent faces
             side = i - size // 2
@@ -372,7 +384,8 @@ class MiniGridWorld:
                 c = col + forward[1] * ahead + rightward[1] * side
                 if not (0 <= r < height and 0 <= c < width):
                     continue
-                glyph = glyph_of(*(int(v) for v in image[i, j]))
+                kind, colour, state = encoded[i * size + j][:3]
+                glyph = _glyph_known(kind, colour, state)
                 if glyph != HIDDEN:
                     cells[(r, c)] = glyph
         cells[(row, col)] = AGENT_GLYPH
