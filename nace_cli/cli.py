@@ -227,6 +227,9 @@ _OPTIONS: dict[str, object] = {
     "recall_layouts": (
         "An episode that begins as the last one did starts from the map the last one first "
         "saw."),
+    "recall_constants": (
+        "Begin an episode believing of each cell what it held when first seen in every "
+        "episode before, where that was always the same."),
     "skip_cut_short": "Learn nothing from a step on which the episode's time ran out.",
     "learn_no_change": "Learn from an action it has no rule for yet even when nothing changes.",
     "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
@@ -272,6 +275,9 @@ _OPTIONS: dict[str, object] = {
     "own_line_only": (
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),
+    "explained_values": (
+        "Where a step changed the values as foreseen, make no rule about the agent from "
+        "changes beside its line."),
     "rotations": "Rotated rule variants (default: the level's).",
     "action_independence": (
         "Copies of external-change rules for every action (default: the level's)."),

@@ -200,6 +200,37 @@ def learn_one_step(before: str, after: str, agent_at, agent_after, action: str) 
     return knowledge
 
 
+@pytest.mark.parametrize("explained", [False, True])
+@pytest.mark.parametrize("foreseen", [False, True])
+def test_a_loss_foreseen_is_not_laid_on_what_rolled_past_behind_the_agent(explained, foreseen):
+    """The agent bumps into the ball ahead of it and loses a point while another ball rolls
+    away behind it. Unforeseen, the change behind is a hypothesis for the loss like any
+    other; foreseen for certain, with ``explained_values``, the rule that foresaw it explains
+    it, and no rule about the agent is made from the ball behind."""
+    before, after = """
+        ooooooo
+        obxb  o
+        ooooooo""", """
+        ooooooo
+        obx b o
+        ooooooo"""
+    belief = Belief((3, 7), Codebook())
+    focus = Focus()
+    first = seen(belief, before, (1, 2))
+    focus.update(belief.inner, first.changed, belief.codebook, belief.agent)
+    step = observe(belief, Observation(rows(after), (0, 0), (1, 2), (-1,), -1, False), "left",
+                   None)
+    focus.update(belief.inner, step.changed, belief.codebook, belief.agent)
+    knowledge = Knowledge()
+    Hypothesizer(AgentConfig(explained_values=explained), MOVES, True, True).learn(
+        knowledge, step, belief.codebook, focus, None, foreseen_values=foreseen)
+    blamed = [r for r in knowledge.rules if r.reward == -1]
+    if explained and foreseen:
+        assert not [r for r in knowledge.rules if r.involves("x")]
+    else:
+        assert any(r.action == "left" and (0, -1, "x") in r.conditions for r in blamed)
+
+
 def test_a_lone_change_of_an_object_makes_one_hypothesis_per_neighbour():
     knowledge = learn_one_step("""
         ooooo
@@ -668,3 +699,30 @@ def test_where_every_action_is_foreseen_to_lose_the_agent_tries_the_least_establ
 
     assert babbled(AgentConfig()) == {"down"}
     assert babbled(AgentConfig(weakest_loss_babble=False)) == {"left", "right", "up", "down"}
+
+
+@pytest.mark.parametrize("recall", [False, True])
+def test_cells_the_same_at_the_start_of_every_episode_are_believed_in_the_next(recall):
+    """Two episodes begin with the wall on the left in view and, beside it, a ball in one and
+    floor in the other. A third begins looking the other way: with ``recall_constants`` it
+    believes the wall it cannot see, and nothing of the cell that held the ball once."""
+    spec = EnvSpec("room", MOVES, ("score",), (3, 6), (4, 3), True, True, None)
+    agent = NaceAgent(spec, AgentConfig(recall_constants=recall), seed=0)
+    for window in ("""
+            oooo
+            obx
+            oooo""", """
+            oooo
+            o x
+            oooo"""):
+        agent.start(Observation(rows(window), (0, 0), (1, 2), (0,), 0, False))
+    agent.start(Observation(rows("""
+        oooo
+        x  o
+        oooo"""), (0, 2), (1, 2), (0,), 0, False))
+    believed = agent.belief.rows()
+    if recall:
+        assert [row[:2] for row in believed] == ["oo", "o.", "oo"]
+    else:
+        assert [row[:2] for row in believed] == ["..", "..", ".."]
+    assert [row[2:] for row in believed] == ["oooo", "x  o", "oooo"]

@@ -15,7 +15,8 @@ from nace_cli.agent.observer import StepChanges, observe
 from nace_cli.agent.planner import Plan, SearchResult, search
 from nace_cli.agent.predictor import Prediction, Predictor, signature
 from nace_cli.agent.rules import Rule, direction_word, faces_a_way
-from nace_cli.agent.state import PAD, UNKNOWN, Belief, Codebook, FirstSight
+from nace_cli.agent.state import (PAD, UNKNOWN, Belief, Codebook, Constants,
+                                  FirstSight)
 from nace_cli.world.env import EnvSpec, Observation
 
 COMPILED_LIMIT = 50_000
@@ -52,6 +53,8 @@ class NaceAgent:
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
         self._first_sight = FirstSight(self.belief)
+        self._constants = Constants(self.belief)
+        self._episode_began: Optional[int] = None  # the belief's time the episode began at
         """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
         inside = np.zeros_like(self.belief.grid)
         inside[PAD:PAD + self.belief.height, PAD:PAD + self.belief.width] = 1
@@ -147,10 +150,15 @@ class NaceAgent:
         place, seeing the same) starts from the map as the last episode first saw it."""
         begun = (observation.origin, observation.window, observation.agent,
                  tuple(observation.values))
+        if self._episode_began is not None:
+            self._constants.fold(self._first_sight, self._episode_began)
+        self._episode_began = self.belief.time + 1
         same = self._first_sight.begin(begun)
         self.belief.forget()
         if same and self.config.recall_layouts:
             self._first_sight.recall(self.belief)
+        if self.config.recall_constants:
+            self._constants.recall(self.belief)
         self.last_decision = None  # a plan of the last episode means nothing in this one
         self._previous = None
         self._overdue = None
@@ -239,8 +247,11 @@ class NaceAgent:
         if lesson is not None:
             learned, applied = lesson
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
+            foreseen = learning and expected is not None and expected.certainty >= 1.0 and \
+                step.values_before != step.values_after and \
+                expected.reward == step.reward and expected.inventory == step.inventory_after
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
-                                    applied, self._floor())
+                                    applied, self._floor(), foreseen)
             if self.config.vouched_moves and learning and \
                     self._no_slip_made(step, way, shift, decided_with, was_at, observation.agent):
                 done = self.knowledge.last_step

@@ -202,6 +202,11 @@ class AgentConfig:
     """When an episode begins exactly as the last one did (the agent in the same place,
     seeing the same), believe the rest of the map is as the last episode first saw it, until
     seen otherwise; where layouts change between episodes the view seldom matches."""
+    recall_constants: bool = False
+    """At the start of an episode, believe of each cell not seen yet what it held when first
+    seen in every episode before, where that was the same in at least two of them (the
+    walls around the room, where the obstacles in it move). Such a cell counts as never
+    seen, for exploring, until the agent sees it."""
     skip_cut_short: bool = True
     """Learn nothing from a step on which the episode's time ran out: the world may have cut
     the action short (a MiniGrid move whose turn took the last timestep never stepped
@@ -294,6 +299,12 @@ class AgentConfig:
     agent was). Otherwise one slip backwards makes a rule that moving leaves the agent's cell
     whenever the floor is behind it, which matches in full wherever it goes and hides that the
     cell ahead is new to it."""
+    explained_values: bool = True
+    """Where a step changed the values (a reward, a loss, what is carried) as the agent
+    foresaw for certain, no new rule about the agent is made from what changed beside its
+    line or behind it: the rule that foresaw the change explains it, and what the world did
+    around it then (an obstacle rolling past as the agent bumped into another) would
+    otherwise be taken for a cause of it too."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None
@@ -354,6 +365,7 @@ PAPER_SETTINGS = {
     "learn_no_change": False,
     "cheap_ties": False,
     "recall_layouts": False,
+    "recall_constants": False,
     "skip_cut_short": False,
     "explain_slips": False,
     "slips_excuse": False,
@@ -367,6 +379,7 @@ PAPER_SETTINGS = {
     "vouched_moves": False,
     "vouched_outcomes": False,
     "own_line_only": False,
+    "explained_values": False,
     "off_line_slips": False,
     "blocked_destinations": False,
 }

@@ -173,9 +173,12 @@ class Hypothesizer:
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
-              floor: Optional[int] = None) -> None:
+              floor: Optional[int] = None, foreseen_values: bool = False) -> None:
         """Weigh the rules against the step and make new ones from it; ``floor`` is the code
-        of what the agent leaves behind when it moves, if it has moved yet."""
+        of what the agent leaves behind when it moves, if it has moved yet.
+        ``foreseen_values``: the step changed the values as the agent foresaw for certain
+        (with ``explained_values``, no rule about the agent is made from a change beside its
+        line: what the values did is explained already)."""
         knowledge.last_step = StepLearning()
         if step.action is None:
             return
@@ -201,6 +204,9 @@ class Hypothesizer:
             made.extend(self._corrections(step, codebook, applied, agent_glyph, made,
                                           knowledge if self.config.known_say_more else None,
                                           self.config.threshold))
+        if foreseen_values and self.config.explained_values and agent_glyph is not None:
+            made = [(cell, rule) for cell, rule in made
+                    if _on_own_line(cell, step) or not rule.involves(agent_glyph)]
         for _, rule in made:
             self._add_with_variants(knowledge, rule, agent_glyph)
             if step.values_before != step.values_after:
@@ -666,6 +672,18 @@ def _commonest(grid: np.ndarray, floor: Optional[int]) -> int:
     held = [(int(count), int(value)) for value, count in zip(values, counts)
             if int(value) not in (UNKNOWN, floor)]
     return max(held)[1] if held else UNKNOWN
+
+
+def _on_own_line(cell: tuple[int, int], step: StepChanges) -> bool:
+    """Whether ``cell`` is where the agent stood before the step or lies ahead of it on the
+    line of the step's action (any cell, for an action named after no way)."""
+    way = DIRECTION.get(direction_word(step.action or "") or "")
+    if way is None:
+        return True
+    dr, dc = cell[0] - step.agent_before[0], cell[1] - step.agent_before[1]
+    if way[0] == 0:
+        return dr == 0 and dc * way[1] >= 0
+    return dc == 0 and dr * way[0] >= 0
 
 
 def _inside(cell: tuple[int, int], step: StepChanges) -> bool:

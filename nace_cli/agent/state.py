@@ -146,3 +146,33 @@ class FirstSight:
         fresh = seen & (inner == UNKNOWN)
         inner[fresh] = belief.inner[fresh]
         self.time[fresh] = belief.time
+
+
+class Constants:
+    """What each cell held when first seen in every episode so far: where that was the same
+    in each of at least :data:`EPISODES` episodes, the cell is taken to begin every episode
+    so (the walls around a room), whatever else changes from one episode to the next."""
+
+    EPISODES = 2
+    """Episodes a cell must have been first seen in, holding the same each time."""
+
+    def __init__(self, belief: Belief) -> None:
+        self.value = np.zeros(belief.last_seen.shape, dtype=np.uint8)
+        self.episodes = np.zeros(belief.last_seen.shape, dtype=np.int64)
+        self.varied = np.zeros(belief.last_seen.shape, dtype=bool)
+
+    def fold(self, first: FirstSight, since: int) -> None:
+        """Take in the episode that began at ``since``: the cells ``first`` saw in it."""
+        height, width = self.value.shape
+        inner = first.grid[PAD:PAD + height, PAD:PAD + width]
+        seen = (first.time >= since) & (inner != UNKNOWN)
+        self.varied |= seen & (self.episodes > 0) & (inner != self.value)
+        self.value[seen & (self.episodes == 0)] = inner[seen & (self.episodes == 0)]
+        self.episodes[seen] += 1
+
+    def recall(self, belief: Belief) -> None:
+        """Make ``belief`` hold, where it holds nothing, what every episode began with; the
+        cells stay unseen (as long ago as cells never seen) until the agent sees them."""
+        held = (self.episodes >= self.EPISODES) & ~self.varied & (belief.inner == UNKNOWN)
+        belief.inner[held] = self.value[held]
+
