@@ -276,8 +276,8 @@ _OPTIONS: dict[str, object] = {
         "Make no rule for the agent's cell from a step where a change behind it took the agent "
         "in."),
     "explained_values": (
-        "Where a step changed the values as foreseen, make no rule about the agent from "
-        "changes beside its line."),
+        "Where a step lost as foreseen, make no rule about the agent from changes beside "
+        "its line."),
     "rotations": "Rotated rule variants (default: the level's).",
     "action_independence": (
         "Copies of external-change rules for every action (default: the level's)."),

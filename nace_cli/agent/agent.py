@@ -247,9 +247,11 @@ class NaceAgent:
         if lesson is not None:
             learned, applied = lesson
             self.hypothesizer.rivals_count = self.config.rival_evidence and self._slips > 0
+            # a loss foreseen for certain (a gain foreseen is sought again, and what else was
+            # taken for its cause is tested then; a loss foreseen is never tried again)
             foreseen = learning and expected is not None and expected.certainty >= 1.0 and \
-                step.values_before != step.values_after and \
-                expected.reward == step.reward and expected.inventory == step.inventory_after
+                step.reward < 0 and expected.reward == step.reward and \
+                expected.inventory == step.inventory_after
             self.hypothesizer.learn(self.knowledge, learned, self.codebook, self.focus,
                                     applied, self._floor(), foreseen)
             if self.config.vouched_moves and learning and \

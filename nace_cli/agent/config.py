@@ -300,11 +300,12 @@ class AgentConfig:
     whenever the floor is behind it, which matches in full wherever it goes and hides that the
     cell ahead is new to it."""
     explained_values: bool = True
-    """Where a step changed the values (a reward, a loss, what is carried) as the agent
-    foresaw for certain, no new rule about the agent is made from what changed beside its
-    line or behind it: the rule that foresaw the change explains it, and what the world did
-    around it then (an obstacle rolling past as the agent bumped into another) would
-    otherwise be taken for a cause of it too."""
+    """Where a step lost as the agent foresaw for certain, no new rule about the agent is
+    made from what changed beside its line or behind it: the rule that foresaw the loss
+    explains it, and what the world did around it then (an obstacle rolling past as the
+    agent bumped into another) would otherwise be taken for a cause of it too, and never
+    tested, since a loss foreseen is not tried again. (A gain foreseen is sought again, and
+    whatever else was taken for its cause is tested then.)"""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None

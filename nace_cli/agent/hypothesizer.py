@@ -178,7 +178,7 @@ class Hypothesizer:
         of what the agent leaves behind when it moves, if it has moved yet.
         ``foreseen_values``: the step changed the values as the agent foresaw for certain
         (with ``explained_values``, no rule about the agent is made from a change beside its
-        line: what the values did is explained already)."""
+        line: what the values did is explained already; the agent says so of losses)."""
         knowledge.last_step = StepLearning()
         if step.action is None:
             return
