@@ -53,9 +53,10 @@ class NaceAgent:
         self.codebook = Codebook()
         self.belief = Belief(spec.map_shape, self.codebook)
         self._first_sight = FirstSight(self.belief)
-        self._constants = Constants(self.belief)
-        self._episode_began: Optional[int] = None  # the belief's time the episode began at
         """The layout the episode began with, as far as it was seen (``recall_layouts``)."""
+        self._constants = Constants(self.belief)
+        """What every episode began with, cell by cell (``recall_constants``)."""
+        self._episode_began: Optional[int] = None  # the belief's time the episode began at
         inside = np.zeros_like(self.belief.grid)
         inside[PAD:PAD + self.belief.height, PAD:PAD + self.belief.width] = 1
         self._inside = inside.tobytes()
