@@ -255,7 +255,7 @@ class Hypothesizer:
         if not self.config.attentional_bias:
             attention = step.attended
         cap = self.config.evidence_cap
-        where = _Matcher(step, attention)
+        matcher = _Matcher(step, attention)
         codes = codebook.codes
         for rule, evidence in list(knowledge.rules.items()):
             if rule.action != step.action or rule.inventory != step.inventory_before:
@@ -264,7 +264,7 @@ class Hypothesizer:
             claims_values = rule.reward != 0 or rule.inventory_after != rule.inventory
             values_wrong = claims_values and (rule.reward != step.reward or
                                               rule.inventory_after != step.inventory_after)
-            counted = where.count(rule, codes, result, values_wrong)
+            counted = matcher.count(rule, codes, result, values_wrong)
             if counted is None:
                 continue
             wrongs, rights = counted
