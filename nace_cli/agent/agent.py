@@ -553,10 +553,8 @@ class NaceAgent:
                 held = inner == code
             else:
                 held |= inner == code
-        width, stride = belief.width, belief.padded_width
         anchors = () if held is None else \
-            tuple((i // width + PAD) * stride + i % width + PAD
-                  for i in np.flatnonzero(held).tolist())
+            tuple(belief.flat(divmod(i, belief.width)) for i in np.flatnonzero(held).tolist())
         return Prediction(belief.cells(), anchors, belief.inventory, 1.0, 0.0, False)
 
     def model(self) -> tuple[Predictor, Prediction]:

@@ -579,9 +579,10 @@ class _Matcher:
         height, width = step.attended.shape
         self.height, self.width = height, width
         self.stride = width + 2 * PAD
-        self.before = step.before.ravel().tolist()
+        self.flat_before = step.before.ravel()
+        self.before = self.flat_before.tolist()
         self.after = step.after.ravel().tolist()
-        self.counts = np.bincount(step.before.ravel()).tolist()
+        self.counts = np.bincount(self.flat_before, minlength=256).tolist()  # codes are bytes
         self.attended = step.attended
         self.at: dict[int, list[int]] = {}  # where each value stands (padded, flat), as asked
 
@@ -597,8 +598,8 @@ class _Matcher:
                 return None
             conditions.append((dr * self.stride + dc, code))
         counts = self.counts
-        rarest = min(conditions, key=lambda c: counts[c[1]] if c[1] < len(counts) else 0)
-        seen = counts[rarest[1]] if rarest[1] < len(counts) else 0
+        rarest = min(conditions, key=lambda c: counts[c[1]])
+        seen = counts[rarest[1]]
         if rule.where is not None:
             r, c = rule.where
             cells = [(PAD + r) * self.stride + PAD + c]
@@ -607,8 +608,7 @@ class _Matcher:
         elif seen <= self.FEW:
             at = self.at.get(rarest[1])
             if at is None:
-                at = self.at[rarest[1]] = np.flatnonzero(
-                    self.step.before.ravel() == rarest[1]).tolist()
+                at = self.at[rarest[1]] = np.flatnonzero(self.flat_before == rarest[1]).tolist()
             cells = [p - rarest[0] for p in at]
         else:
             return self._count_whole(rule, conditions, result, values_wrong)
