@@ -469,7 +469,7 @@ def test_of_equally_short_ways_the_agent_learns_to_take_the_one_with_fewer_turns
         return evaluate_run(settings, 1)
     cheap, plain = run(True), run(False)
     assert len(cheap.episodes) > len(plain.episodes)
-    assert run_figure(cheap) > 0.94 > run_figure(plain)
+    assert run_figure(cheap) > 0.945 > run_figure(plain)  # 0.947 and 0.940
 
 
 def test_a_key_of_a_colour_never_carried_does_not_leave_the_agent_unable_to_move_with_it():
@@ -522,6 +522,58 @@ def test_a_move_ends_with_its_turn_where_the_way_filled_while_the_agent_turned(f
     assert observation.timesteps == (1 if fresh else 2)
     assert (observation.reward, observation.episode_end) == ((0, False) if fresh else (-1, True))
     assert ("the way changed while turning" in observation.events) is fresh
+
+
+@pytest.mark.parametrize("unseen", [True, False])
+def test_a_move_toward_a_cell_not_seen_yet_ends_with_its_turns(unseen):
+    """An episode begins without the cell behind the agent in view. A move toward it was
+    chosen without knowing what is there: with ``unseen_steps`` it ends with the turns,
+    which show the cell (a wall here), and the agent chooses again; a second move that way,
+    toward a cell seen now, steps forward (into the wall)."""
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0", unseen_steps=unseen)
+    first = world.reset(0)
+    place(world, 1, 1, "right")
+    assert first.agent == (1, 1)
+    looked = world.step("left")
+    assert world.core.agent_dir == HEADING["left"] and looked.agent == (1, 1)
+    assert looked.window[1 - looked.origin[0]][0 - looked.origin[1]] == "#"
+    assert looked.timesteps == (2 if unseen else 3)
+    assert ("turned to see the way" in looked.events) is unseen
+    again = world.step("left")
+    assert (again.agent, again.timesteps, again.events) == ((1, 1), 1, ())
+    # a move toward a cell in view turns and steps as before
+    down = world.step("down")
+    assert (down.agent, down.timesteps) == ((2, 1), 2)
+
+
+def test_turning_to_see_finds_the_way_through_the_rooms_sooner():
+    """MultiRoom-N2-S4 pays 0.0225 less for each timestep of an episode, and every episode
+    opens on a new layout with the cell behind the agent unseen. Ending a move toward an
+    unseen cell with its turns saves the step into it where the turns showed it is not worth
+    taking: the episodes of the second half of 1,000 timesteps pay more (seed 1: 0.799
+    against 0.775; every run of seeds 1 to 30 gained when this was written)."""
+    def figure(unseen: bool) -> float:
+        world = MiniGridWorld("MiniGrid-MultiRoom-N2-S4-v0", unseen_steps=unseen)
+        stepper = AgentRun(world, NaceAgent(world.spec, AgentConfig(), seed=1), seed=1)
+        timesteps, late = 0, []
+        while timesteps < 1000:
+            outcome = stepper.step().outcome
+            timesteps += outcome.timesteps
+            if outcome.episode_end and timesteps > 500:
+                late.append(outcome.payoff)
+        return sum(late) / len(late)
+    assert figure(True) > 0.79 > 0.78 > figure(False)
+
+
+def test_moves_toward_seen_cells_step_as_before_and_an_episode_forgets_what_it_saw():
+    """Each episode begins seeing nothing: the cell behind a reset is unseen again."""
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0")
+    world.reset(0)
+    assert world.step("left").timesteps == 2
+    world.reset(0)
+    assert world.step("left").timesteps == 2
+    world.reset(0)
+    assert world.step("right").timesteps == 1   # facing it: no turn, a step forward
 
 
 def test_where_nothing_moves_a_move_that_turns_always_steps():

@@ -16,8 +16,9 @@ How things map (``docs/minigrid.md`` has the whole table):
 - The action ``right`` turns the agent to face east (0, 1 or 2 turns), then, only where it can
   matter, picks up what lies ahead (hands empty and something to pick up) or toggles the door
   ahead (a closed door, or a locked one while carrying the key of its colour), then steps
-  forward, unless the cell it goes into changed while it turned (an obstacle walked in):
-  then the move ends with the turns (``fresh_steps``). Every one of
+  forward, unless the cell it goes into changed while it turned (an obstacle walked in,
+  ``fresh_steps``) or had not been shown this episode before the turns (``unseen_steps``):
+  then the move ends with the turns, and the agent chooses again on what they showed. Every one of
   those MiniGrid actions is an environment timestep and is counted in ``timesteps``.
 - Action modes (:data:`VERBS`) add actions done facing a way, ``VERB-DIRECTION``: turn to face
   it, then MiniGrid's drop (``moves+drop``), or its pick up, drop or toggle (``explicit``,
@@ -170,7 +171,8 @@ class MiniGridWorld:
     """One MiniGrid environment, as the NACE agent sees it."""
 
     def __init__(self, env_id: str, slippery: Optional[float] = None,
-                 actions: Optional[str] = None, fresh_steps: bool = True) -> None:
+                 actions: Optional[str] = None, fresh_steps: bool = True,
+                 unseen_steps: bool = True) -> None:
         gymnasium, minigrid_env = _modules()
         known = environment_ids()
         if env_id not in known:
@@ -201,6 +203,12 @@ class MiniGridWorld:
         changed while the agent turned (an obstacle walked into it): the step forward was
         chosen on what the agent saw before the turns, and is not made on what it has not
         seen. Where nothing moves by itself this never happens."""
+        self.unseen_steps = unseen_steps
+        """Whether a move that turns first ends with the turns where the cell it goes into
+        had not been shown this episode before the turns: the agent chose it not knowing what
+        is there, and sees it now."""
+        self._shown: set[tuple[int, int]] = set()
+        """The map cells shown to the agent since the episode began."""
         self.actions = ACTIONS + tuple(f"{verb}-{move}" for verb in VERBS[self.action_mode]
                                        for move in ACTIONS)
         self.spec = EnvSpec(
@@ -247,6 +255,7 @@ class MiniGridWorld:
         self.score = 0
         self.steps = 0
         self.done = False
+        self._shown = set()
         return self._observe(False, 0, 0.0, (), 0)
 
     def step(self, action: str) -> Observation:
@@ -272,6 +281,8 @@ class MiniGridWorld:
         quarter_turns = (HEADING[move] - int(core.agent_dir)) % 4  # clockwise
         turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
         into = self._cell_toward(move) if turns and self.fresh_steps and not verb else None
+        unseen = bool(turns) and self.unseen_steps and not verb and \
+            self._toward(move) not in self._shown
         for turn in turns:
             act(turn)
             if terminated or truncated:
@@ -279,6 +290,9 @@ class MiniGridWorld:
         stale = into is not None and self._cell_toward(move) != into
         if stale:
             events.append("the way changed while turning")
+        elif unseen:
+            stale = True
+            events.append("turned to see the way")
         if verb and not (terminated or truncated):
             held, before = self._held(), self._ahead()
             act(VERB_ACTION[verb])
@@ -334,6 +348,12 @@ class MiniGridWorld:
         """The agent's map cell ``(row, col)``, as plain ints."""
         x, y = self.core.agent_pos
         return int(y), int(x)
+
+    def _toward(self, move: str) -> tuple[int, int]:
+        """The map cell ``(row, col)`` next to the agent the way ``move`` goes."""
+        row, col = self.agent_cell()
+        drow, dcol = STEP[HEADING[move]]
+        return row + drow, col + dcol
 
     def _cell_toward(self, move: str) -> tuple[int, ...]:
         """What the grid holds in the cell next to the agent the way ``move`` goes, encoded
@@ -407,6 +427,7 @@ class MiniGridWorld:
                 cell = self.core.grid.get(behind[1], behind[0])
                 cells[behind] = " " if cell is None else \
                     glyph_of(*(int(v) for v in cell.encode()))
+        self._shown.update(cells)
         rows = [r for r, _ in cells]
         cols = [c for _, c in cells]
         top, left = min(rows), min(cols)
