@@ -278,6 +278,9 @@ _OPTIONS: dict[str, object] = {
     "explained_values": (
         "Where a step lost as foreseen, make no rule about the agent from changes beside "
         "its line."),
+    "unpaid_corrections": (
+        "A correction of what was foreseen beside the agent's line takes on no change of "
+        "the values."),
     "rotations": "Rotated rule variants (default: the level's).",
     "action_independence": (
         "Copies of external-change rules for every action (default: the level's)."),

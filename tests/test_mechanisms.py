@@ -231,6 +231,41 @@ def test_a_loss_foreseen_is_not_laid_on_what_rolled_past_behind_the_agent(explai
         assert any(r.action == "left" and (0, -1, "x") in r.conditions for r in blamed)
 
 
+@pytest.mark.parametrize("unpaid", [False, True])
+def test_a_correction_beside_the_agents_line_takes_on_no_loss(unpaid):
+    """The agent, foreseen to step left, bumps into the ball there and loses a point; a rule
+    had foreseen a ball rolling into the cell above and to the left of the agent, and none
+    came. That cell is corrected (it stays empty, with the agent where it is) either way;
+    with ``unpaid_corrections`` the correction does not take on the point lost, which the
+    cell had no part in, while the rule made for the agent's own cell still does."""
+    before = """
+        ooooooo
+        o     o
+        obx   o
+        ooooooo"""
+    belief = Belief((4, 7), Codebook())
+    focus = Focus()
+    first = seen(belief, before, (2, 2))
+    focus.update(belief.inner, first.changed, belief.codebook, belief.agent)
+    foresaw = rule("left", {(0, 0): " ", (1, 1): "x"}, "b")
+    expected = belief.grid.copy()
+    expected[PAD + 1, PAD + 1] = belief.codebook.code("b")
+    expected[PAD + 2, PAD + 1], expected[PAD + 2, PAD + 2] = belief.codebook.code("x"), \
+        belief.codebook.code(" ")
+    step = observe(belief, Observation(rows(before), (0, 0), (2, 2), (-1,), -1, False), "left",
+                   expected)
+    focus.update(belief.inner, step.changed, belief.codebook, belief.agent)
+    knowledge = Knowledge()
+    Hypothesizer(AgentConfig(unpaid_corrections=unpaid), MOVES, True, True).learn(
+        knowledge, step, belief.codebook, focus, {(1, 1): foresaw})
+    corrected = [r for r in knowledge.rules
+                 if r.action == "left" and r.conditions == foresaw.conditions]
+    assert [r.result for r in corrected] == [" "]
+    assert corrected[0].reward == (0 if unpaid else -1)
+    assert any(r.action == "left" and r.result == "x" and r.reward == -1
+               and (0, -1, "b") in r.conditions for r in knowledge.rules)
+
+
 def test_a_lone_change_of_an_object_makes_one_hypothesis_per_neighbour():
     knowledge = learn_one_step("""
         ooooo

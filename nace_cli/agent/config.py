@@ -306,6 +306,12 @@ class AgentConfig:
     agent bumped into another) would otherwise be taken for a cause of it too, and never
     tested, since a loss foreseen is not tried again. (A gain foreseen is sought again, and
     whatever else was taken for its cause is tested then.)"""
+    unpaid_corrections: bool = True
+    """A rule made to correct what was foreseen wrong at a cell beside the agent's line or
+    behind it (an obstacle foreseen to come in that did not) does not take on what the step
+    did to the values (a point lost, a key taken): that was not the cell's doing. The step's
+    rules of what did change carry it, as before; on the agent's own line a correction
+    carries it too."""
     rotations: Optional[bool] = None
     """Rotated rule variants (spatial symmetry); None: as the level says."""
     action_independence: Optional[bool] = None
@@ -381,6 +387,7 @@ PAPER_SETTINGS = {
     "vouched_outcomes": False,
     "own_line_only": False,
     "explained_values": False,
+    "unpaid_corrections": False,
     "off_line_slips": False,
     "blocked_destinations": False,
 }

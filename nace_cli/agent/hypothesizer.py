@@ -3,7 +3,7 @@ evidence for and against it, and chooses the rules the planner may use."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
@@ -523,8 +523,14 @@ class Hypothesizer:
                                                          offsets, codebook.glyph(result),
                                                          threshold):
                     continue
-                corrections.append((cell, self._rule(step, conditions, codebook.glyph(result),
-                                                     cell, agent_glyph)))
+                rule = self._rule(step, conditions, codebook.glyph(result), cell, agent_glyph)
+                if self.config.unpaid_corrections and not _on_own_line(cell, step) and (
+                        rule.reward or rule.inventory_after != rule.inventory):
+                    # what was foreseen wrong beside the agent's line (an obstacle foreseen
+                    # to come in that did not) is corrected; what the values did is not its
+                    # doing, and stays with the rules of the changes that were
+                    rule = replace(rule, reward=0, inventory_after=rule.inventory)
+                corrections.append((cell, rule))
         return corrections
 
     def _rule(self, step: StepChanges, conditions, result: str, cell,
