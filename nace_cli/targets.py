@@ -21,8 +21,10 @@ MINIGRID_PREFIX = "minigrid:"
 GENERATE_PREFIX = "generate:"
 TARGET_HELP = ("A level file, the name of a shipped level (see `nace levels`), "
                "generate:KIND[:width=W,height=H,seed=S,COUNT=N...] for a generated level (as "
-               "`nace generate` makes it), or minigrid:ENV_ID (e.g. "
-               "minigrid:MiniGrid-DoorKey-8x8-v0; needs the minigrid extra).")
+               "`nace generate` makes it), or minigrid:ENV_ID[:fresh_steps=0,unseen_steps=0] "
+               "(e.g. minigrid:MiniGrid-DoorKey-8x8-v0; needs the minigrid extra).")
+ADAPTER_SWITCHES = ("fresh_steps", "unseen_steps")
+"""The MiniGrid adapter's switches a ``minigrid:`` target may set (docs/minigrid.md)."""
 
 
 @dataclass(frozen=True)
@@ -52,17 +54,34 @@ def open_target(text: str, slippery: Optional[float] = None,
     if is_minigrid(text):
         from nace_cli.adapters.minigrid import MiniGridWorld  # needs the minigrid extra
 
-        env_id = text[len(MINIGRID_PREFIX):].strip()
+        env_id, _, given = text[len(MINIGRID_PREFIX):].partition(":")
+        env_id = env_id.strip()
         if not env_id:
             raise TargetError("minigrid: needs an environment id, e.g. "
                               "minigrid:MiniGrid-Empty-8x8-v0")
-        env = MiniGridWorld(env_id, slippery=slippery, actions=actions)
+        env = MiniGridWorld(env_id, slippery=slippery, actions=actions,
+                            **adapter_switches(text, given))
         return Target(env, env.spec.name)
     from nace_cli.world.simulator import GridWorld
 
     level = generated_level(text) if text.startswith(GENERATE_PREFIX) else resolve_level(text)
     episodic = level.episode_length is not None or level.ends_when_gone is not None
     return Target(GridWorld(level, slippery=slippery), level.name, episodic)
+
+
+def adapter_switches(text: str, given: str) -> dict[str, bool]:
+    """The switches ``NAME=0`` or ``NAME=1, ...`` after a MiniGrid id, by name."""
+    switches: dict[str, bool] = {}
+    for item in filter(None, (part.strip() for part in given.split(","))):
+        name, equals, value = (part.strip() for part in item.partition("="))
+        name = name.replace("-", "_")
+        if name not in ADAPTER_SWITCHES:
+            raise TargetError(f"{text}: no adapter switch {name!r} (switches: "
+                              f"{', '.join(ADAPTER_SWITCHES)})")
+        if not equals or value not in ("0", "1"):
+            raise TargetError(f"{text}: {item!r} is not {name}=0 or {name}=1")
+        switches[name] = value == "1"
+    return switches
 
 
 def generated_level(text: str) -> "Level":

@@ -552,17 +552,23 @@ def test_turning_to_see_finds_the_way_through_the_rooms_sooner():
     unseen cell with its turns saves the step into it where the turns showed it is not worth
     taking: the episodes of the second half of 1,000 timesteps pay more (seed 1: 0.799
     against 0.775; every run of seeds 1 to 30 gained when this was written)."""
-    def figure(unseen: bool) -> float:
-        world = MiniGridWorld("MiniGrid-MultiRoom-N2-S4-v0", unseen_steps=unseen)
-        stepper = AgentRun(world, NaceAgent(world.spec, AgentConfig(), seed=1), seed=1)
-        timesteps, late = 0, []
-        while timesteps < 1000:
-            outcome = stepper.step().outcome
-            timesteps += outcome.timesteps
-            if outcome.episode_end and timesteps > 500:
-                late.append(outcome.payoff)
-        return sum(late) / len(late)
-    assert figure(True) > 0.79 > 0.78 > figure(False)
+    def figure(switch: str) -> float:
+        settings = EvalSettings(f"minigrid:MiniGrid-MultiRoom-N2-S4-v0{switch}", runs=1, seed=1)
+        return run_figure(evaluate_run(settings, 1))
+    assert figure("") > 0.79 > 0.78 > figure(":unseen_steps=0")
+
+
+def test_a_minigrid_target_sets_the_adapters_switches_or_says_which_it_has():
+    from nace_cli.targets import open_target
+
+    plain = open_target("minigrid:MiniGrid-Empty-8x8-v0").env
+    assert (plain.fresh_steps, plain.unseen_steps) == (True, True)
+    both = open_target("minigrid:MiniGrid-Empty-8x8-v0:fresh_steps=0, unseen-steps=0").env
+    assert (both.fresh_steps, both.unseen_steps) == (False, False)
+    with pytest.raises(TargetError, match="no adapter switch 'unseen'.*fresh_steps"):
+        open_target("minigrid:MiniGrid-Empty-8x8-v0:unseen=0")
+    with pytest.raises(TargetError, match="'unseen_steps=no' is not unseen_steps=0"):
+        open_target("minigrid:MiniGrid-Empty-8x8-v0:unseen_steps=no")
 
 
 def test_moves_toward_seen_cells_step_as_before_and_an_episode_forgets_what_it_saw():
