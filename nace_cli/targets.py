@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Iterator, Optional
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import TargetError
@@ -69,12 +69,18 @@ def open_target(text: str, slippery: Optional[float] = None,
     return Target(GridWorld(level, slippery=slippery), level.name, episodic)
 
 
+def _settings(given: str) -> Iterator[tuple[str, str, str, str]]:
+    """Each ``NAME=VALUE`` of a comma-separated list after a target's kind or id: the item as
+    written, its name (``-`` read as ``_``), whether it has ``=``, and its value."""
+    for item in filter(None, (part.strip() for part in given.split(","))):
+        name, equals, value = (part.strip() for part in item.partition("="))
+        yield item, name.replace("-", "_"), equals, value
+
+
 def adapter_switches(text: str, given: str) -> dict[str, bool]:
     """The switches ``NAME=0`` or ``NAME=1, ...`` after a MiniGrid id, by name."""
     switches: dict[str, bool] = {}
-    for item in filter(None, (part.strip() for part in given.split(","))):
-        name, equals, value = (part.strip() for part in item.partition("="))
-        name = name.replace("-", "_")
+    for item, name, equals, value in _settings(given):
         if name not in ADAPTER_SWITCHES:
             raise TargetError(f"{text}: no adapter switch {name!r} (switches: "
                               f"{', '.join(ADAPTER_SWITCHES)})")
@@ -91,9 +97,7 @@ def generated_level(text: str) -> "Level":
 
     kind, _, given = text[len(GENERATE_PREFIX):].partition(":")
     options: dict[str, int] = {}
-    for item in filter(None, (part.strip() for part in given.split(","))):
-        name, equals, value = item.partition("=")
-        name = name.strip().replace("-", "_")
+    for item, name, equals, value in _settings(given):
         try:
             options[name] = int(value)
         except ValueError:

@@ -358,9 +358,7 @@ class MiniGridWorld:
     def _cell_toward(self, move: str) -> tuple[int, ...]:
         """What the grid holds in the cell next to the agent the way ``move`` goes, encoded
         (empty: nothing, or outside the grid)."""
-        x, y = self.core.agent_pos
-        drow, dcol = STEP[HEADING[move]]
-        col, row = int(x) + dcol, int(y) + drow
+        row, col = self._toward(move)
         if not (0 <= col < self.core.width and 0 <= row < self.core.height):
             return ()
         cell = self.core.grid.get(col, row)

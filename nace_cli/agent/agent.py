@@ -151,7 +151,7 @@ class NaceAgent:
         place, seeing the same) starts from the map as the last episode first saw it."""
         begun = (observation.origin, observation.window, observation.agent,
                  tuple(observation.values))
-        if self._episode_began is not None:
+        if self.config.recall_constants and self._episode_began is not None:
             self._constants.fold(self._first_sight, self._episode_began)
         self._episode_began = self.belief.time + 1
         same = self._first_sight.begin(begun)

@@ -261,8 +261,7 @@ class Hypothesizer:
             if rule.action != step.action or rule.inventory != step.inventory_before:
                 continue
             result = codes.get(rule.result)
-            claims_values = rule.reward != 0 or rule.inventory_after != rule.inventory
-            values_wrong = claims_values and (rule.reward != step.reward or
+            values_wrong = rule.changes_values() and (rule.reward != step.reward or
                                               rule.inventory_after != step.inventory_after)
             counted = matcher.count(rule, codes, result, values_wrong)
             if counted is None:
@@ -524,8 +523,8 @@ class Hypothesizer:
                                                          threshold):
                     continue
                 rule = self._rule(step, conditions, codebook.glyph(result), cell, agent_glyph)
-                if self.config.unpaid_corrections and not _on_own_line(cell, step) and (
-                        rule.reward or rule.inventory_after != rule.inventory):
+                if self.config.unpaid_corrections and rule.changes_values() and \
+                        not _on_own_line(cell, step):
                     # what was foreseen wrong beside the agent's line (an obstacle foreseen
                     # to come in that did not) is corrected; what the values did is not its
                     # doing, and stays with the rules of the changes that were

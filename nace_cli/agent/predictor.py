@@ -73,6 +73,8 @@ class CompiledRule:
     """Each precondition as ``(offset, code, reach)``, as matching reads them."""
     ceiling: tuple = field(init=False, repr=False)
     """The rank the rule has where it matches in full, the best it can have anywhere."""
+    changes_values: bool = field(init=False, repr=False, compare=False)
+    """Whether the rule foresees a reward or a change of the inventory (kept, as ``size``)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "size", len(self.conditions))
@@ -81,10 +83,7 @@ class CompiledRule:
             for (delta, code), reach in zip(self.conditions, self.reach, strict=True)))
         object.__setattr__(self, "ceiling",
                            (1.0, self.size, 0, self.expectation, -self.order))
-
-    @property
-    def changes_values(self) -> bool:
-        return self.rule.reward != 0 or self.rule.inventory_after != self.rule.inventory
+        object.__setattr__(self, "changes_values", self.rule.changes_values())
 
 
 class AnchorGroup:

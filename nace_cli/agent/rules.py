@@ -55,11 +55,14 @@ class Rule:
     def involves(self, glyph: str) -> bool:
         return self.result == glyph or any(value == glyph for _, _, value in self.conditions)
 
+    def changes_values(self) -> bool:
+        """Whether the rule foresees a reward or a change of the inventory."""
+        return self.reward != 0 or self.inventory_after != self.inventory
+
     def is_no_change(self) -> bool:
         """Whether the rule predicts that its cell and the values stay as they are."""
         here = next((v for dr, dc, v in self.conditions if dr == 0 and dc == 0), None)
-        return (here == self.result and self.reward == 0
-                and self.inventory_after == self.inventory)
+        return here == self.result and not self.changes_values()
 
     def on_axis(self) -> bool:
         """Whether every precondition lies on the axis the action moves along."""

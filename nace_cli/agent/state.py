@@ -175,4 +175,3 @@ class Constants:
         cells stay unseen (as long ago as cells never seen) until the agent sees them."""
         held = (self.episodes >= self.EPISODES) & ~self.varied & (belief.inner == UNKNOWN)
         belief.inner[held] = self.value[held]
-
