@@ -1170,3 +1170,45 @@ def test_weighing_finds_the_same_cells_whichever_way_a_rule_is_matched(few, monk
                         rights += 1
             expected = (wrongs, rights) if matched else None
             assert matcher.count(rule, codes, result, values_wrong) == expected, (trial, rule)
+
+
+@pytest.mark.parametrize("target", ["food-with-cat", "soccer"])
+def test_the_bucketed_match_chooses_as_rule_by_rule_does(target, monkeypatch):
+    """The predictor matches a group's rules cell by cell, the best ranked first and each
+    cell's choice looked up under the cells it reads (``AnchorGroup.buckets``); matching
+    every rule as it comes, in the group's order, must give the same choices in the same
+    order, in a run that learns, on the cells where the agent stands too."""
+    from nace_cli.agent import predictor as predictor_module
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+
+    score_around, screened = predictor_module._score_around, predictor_module._screened
+    calls = {"compared": 0, "agent on the cell": 0}
+    comparing = []
+
+    class RuleByRule:  # the same group, without its buckets
+        def __init__(self, group):
+            self.__dict__.update(group.__dict__)
+            self.buckets = None
+
+    def compared(cells, q, group, *rest):
+        chosen = score_around(cells, q, group, *rest)
+        if group.buckets is not None:
+            calls["compared"] += 1
+            comparing.append(True)
+            assert score_around(cells, q, RuleByRule(group), *rest) == chosen
+            comparing.pop()
+        return chosen
+
+    def counted(*arguments):
+        if not comparing:  # a bucket's rules, one by one, for the agent on its cell
+            calls["agent on the cell"] += 1
+        return screened(*arguments)
+
+    monkeypatch.setattr(predictor_module, "_score_around", compared)
+    monkeypatch.setattr(predictor_module, "_screened", counted)
+    opened = open_target(target)
+    stepper = AgentRun(opened.env, new_agent(opened, AgentConfig(), 1), 1)
+    for _ in range(40):
+        stepper.step()
+    assert calls["compared"] > 100 and calls["agent on the cell"] > 10, calls

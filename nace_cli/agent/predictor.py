@@ -19,6 +19,7 @@ results up instead of matching rules.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from operator import itemgetter
 from typing import Callable, Iterable, Optional
 
 from nace_cli.agent.rules import Rule
@@ -125,6 +126,49 @@ class AnchorGroup:
              compiled.checks, compiled.result, compiled.size)
             for anchor, compiled in self.entries)
         """The entries with what matching reads of each rule at hand, in the same order."""
+        self.buckets = None if any(entry[3] is not None for entry in self.unpacked) else \
+            self._buckets()
+        """The entries by the cell they predict, for :func:`_score_around` (None where some
+        rule holds at one place only: then every entry is screened as it comes). Each bucket
+        is ``(anchor, relative, plain, by_own, screened)``: the rules to match where the
+        cell holds a value none of them needs for its own (``plain``), or where it holds
+        ``value`` (``by_own[value]``), each as ``(first, entries)``, the entries ranked by
+        the best they can be (:attr:`CompiledRule.ceiling`), ``first`` the place in
+        :attr:`unpacked` of the first of them; and every entry, in its place, screened one
+        by one where the agent stands on the cell (``screened``: their places, and they).
+        Then what reads, from :attr:`window`, the cells around the anchor that they read
+        (``footprint``), and what was found for each value of those cells (``known``), since
+        nothing else decides it."""
+
+    def _buckets(self) -> tuple:
+        by_anchor: dict[int, list[tuple[int, tuple]]] = {}
+        for index, entry in enumerate(self.unpacked):
+            by_anchor.setdefault(entry[0], []).append((index, entry))
+
+        def ranked(chosen: list[tuple[int, tuple]]) -> Optional[tuple[int, tuple]]:
+            if not chosen:
+                return None
+            return (min(index for index, _ in chosen),
+                    tuple(sorted((entry for _, entry in chosen), key=lambda entry: entry[5],
+                                 reverse=True)))
+
+        buckets = []
+        for anchor, indexed in by_anchor.items():
+            plain = [(index, entry) for index, entry in indexed if entry[4] is None]
+            owns = {entry[4] for _, entry in indexed if entry[4] is not None}
+            by_own = {value: ranked(plain + [(index, entry) for index, entry in indexed
+                                             if entry[4] == value]) for value in owns}
+            read = {-anchor + delta for _, entry in indexed for delta, _, _ in entry[6]}
+            buckets.append([anchor, -anchor, ranked(plain), by_own,
+                            (tuple(index for index, _ in indexed),
+                             tuple(entry for _, entry in indexed)),
+                            sorted(read | {-anchor}), {}])
+        low = min(bucket[5][0] for bucket in buckets)
+        self.window = (low, max(bucket[5][-1] for bucket in buckets) + 1)
+        """The cells around an anchor that some bucket reads, as a slice ``[a:b]``."""
+        for bucket in buckets:
+            bucket[5] = itemgetter(*[offset - low for offset in bucket[5]])
+        return tuple(tuple(bucket) for bucket in buckets)
 
 
 def _split(flat: int, width: int) -> tuple[int, int]:
@@ -563,11 +607,53 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
     ``in_the_way``, an encounter is kept below the best score too: a ball's cell emptying for
     certain does not make certain where it goes, when the rule that brings it into the next
     cell fails only for the agent standing there."""
-    best: dict[int, tuple] = {}
-    arrival = None  # the best score of a rule that puts the agent into another cell
     agent = persistent_code if persistent_code is not None and \
         cells[q] == persistent_code else None
-    for anchor, relative, compiled, where, own, ceiling, checks, result, size in group.unpacked:
+    if group.buckets is None:
+        best, arrival = _screened(cells, q, group.unpacked, agent, encounter_code, in_the_way,
+                                  walked_into)
+    else:
+        best, arrival = _bucketed(cells, q, group.buckets, group.window, agent,
+                                  encounter_code, in_the_way, walked_into)
+    if not best:
+        return (), None, None
+    # a rule that only keeps some other cell as it is does not set the bar: that the wall
+    # behind the agent stays a wall says nothing about the cell it steps into
+    top = max((rank[0] for rank, compiled in best.values() if not compiled.inert),
+              default=max(rank[0] for rank, _ in best.values()))
+    entries = []
+    for relative, (rank, compiled) in best.items():
+        cell = q + relative
+        if rank[0] < top and not (  # only a rule that keeps its cell can be above it ...
+                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
+            continue  # ... but for one that the agent alone keeps from bringing the object in
+        encounter = encounter_code is not None and rank[0] < 1.0 and all(
+            cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
+        if rank[0] < 1.0 and not group.counts and any(
+                cells[cell + delta] != code for delta, code in compiled.sources):
+            # a rule only watched, matching in part, foresees nothing where what it would
+            # bring in is not there to come: a rule learned beside the cat, matched in part
+            # at the cup, must not foresee a cat walking in out of the floor, nor out of the
+            # agent standing where the cat would come from
+            continue
+        say = min(rank[0], compiled.doubt) if group.counts or encounter else None
+        entries.append((relative, (rank, compiled, say)))
+    claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
+              if compiled.changes_values]
+    return (tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None,
+            arrival)
+
+
+def _screened(cells: bytes, q: int, unpacked: tuple, agent: Optional[int],
+              encounter_code: Optional[int], in_the_way: bool,
+              walked_into: Optional[frozenset]) -> tuple[dict[int, tuple], Optional[float]]:
+    """For :func:`_score_around`: the best ``(rank, rule)`` of each cell the rules of
+    ``unpacked`` predict around ``q``, each rule screened as it comes (where it holds, what
+    its own cell must hold), in the order of ``unpacked``; and the best score of a rule that
+    puts ``agent`` into another cell, failing only where untried (None: none)."""
+    best: dict[int, tuple] = {}
+    arrival = None
+    for anchor, relative, compiled, where, own, ceiling, checks, result, size in unpacked:
         cell = q - anchor
         if where is not None and where != cell:
             continue
@@ -596,30 +682,85 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         rank = (share, size, far, compiled.expectation, -compiled.order)
         if held is None or rank > held[0]:
             best[relative] = (rank, compiled)
-    if not best:
-        return (), None, None
-    # a rule that only keeps some other cell as it is does not set the bar: that the wall
-    # behind the agent stays a wall says nothing about the cell it steps into
-    top = max((rank[0] for rank, compiled in best.values() if not compiled.inert),
-              default=max(rank[0] for rank, _ in best.values()))
-    entries = []
-    for relative, (rank, compiled) in best.items():
-        cell = q + relative
-        if rank[0] < top and not (  # only a rule that keeps its cell can be above it ...
-                in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
-            continue  # ... but for one that the agent alone keeps from bringing the object in
-        encounter = encounter_code is not None and rank[0] < 1.0 and all(
-            cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
-        if rank[0] < 1.0 and not group.counts and any(
-                cells[cell + delta] != code for delta, code in compiled.sources):
-            # a rule only watched, matching in part, foresees nothing where what it would
-            # bring in is not there to come: a rule learned beside the cat, matched in part
-            # at the cup, must not foresee a cat walking in out of the floor, nor out of the
-            # agent standing where the cat would come from
-            continue
-        say = min(rank[0], compiled.doubt) if group.counts or encounter else None
-        entries.append((relative, (rank, compiled, say)))
-    claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
-              if compiled.changes_values]
-    return (tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None,
-            arrival)
+    return best, arrival
+
+
+def _bucketed(cells: bytes, q: int, buckets: tuple, window: tuple[int, int],
+              agent: Optional[int],
+              encounter_code: Optional[int], in_the_way: bool,
+              walked_into: Optional[frozenset]) -> tuple[dict[int, tuple], Optional[float]]:
+    """:func:`_screened`, bucket by bucket (:attr:`AnchorGroup.buckets`), each bucket's
+    choice looked up under the cells it reads where it was made before. The cells come in
+    the order ``_screened`` gives them: that of the first rule let in for each."""
+    found = []
+    arrival = None
+    low, high = window
+    around = cells[q + low:q + high]
+    for bucket in buckets:
+        footprint, known = bucket[5], bucket[6]
+        key = footprint(around)
+        choice = known.get(key)
+        if choice is None:
+            if len(known) >= MEMO_LIMIT:
+                known.clear()
+            choice = known[key] = _bucket_choice(cells, q, bucket, agent, encounter_code,
+                                                 in_the_way, walked_into)
+        first, relative, held, arrived = choice
+        if arrived is not None and (arrival is None or arrived > arrival):
+            arrival = arrived
+        if held is not None:
+            found.append((first, relative, held))
+    if len(found) > 1:
+        found.sort()
+    return {relative: held for _, relative, held in found}, arrival
+
+
+def _bucket_choice(cells: bytes, q: int, bucket: tuple, agent: Optional[int],
+                   encounter_code: Optional[int], in_the_way: bool,
+                   walked_into: Optional[frozenset]) -> tuple:
+    """One bucket's part of :func:`_bucketed`: ``(first, relative, (rank, rule), arrival)``,
+    the rules its cell's value lets in matched best first, so that a rule ranked below one
+    that matched in full is passed over unmatched; ``(rank, rule)`` None where none is let
+    in, ``first`` the place of the first of them."""
+    anchor, relative, plain, by_own, screened = bucket[:5]
+    cell = q - anchor
+    value = cells[cell]
+    if in_the_way and value == encounter_code:  # the agent on the cell: rule by rule
+        indices, in_order = screened
+        chosen, arrived = _screened(cells, q, in_order, agent, encounter_code, in_the_way,
+                                    walked_into)
+        if not chosen:
+            return None, relative, None, arrived
+        first = next(index for index, (_, _, compiled, _, own, *_) in zip(indices, in_order)
+                     if own is None or own == value or
+                     _in_the_way(cells, cell, compiled, encounter_code))
+        return first, relative, chosen[relative], arrived
+    ranked = by_own.get(value, plain)
+    if ranked is None:
+        return None, relative, None, None
+    first, entries = ranked
+    moving = agent is not None and anchor != 0  # a rule here may put the agent there
+    held = None
+    arrival = None
+    for _, _, compiled, _, _, ceiling, checks, result, size in entries:
+        arriving = moving and result == agent
+        if held is not None and not arriving and held[0] > ceiling:
+            continue  # held by a rule ranked above the best this one can be
+        matched = 0
+        far = 0
+        for delta, code, reach in checks:
+            if cells[cell + delta] == code:
+                matched += 1
+            else:
+                far += reach
+        share = matched / size
+        if arriving and (arrival is None or share > arrival) and all(
+                _untried(cells[cell + delta], code, walked_into)
+                for delta, code, _ in checks):
+            arrival = share  # it fails only where the agent has not seen, or not tried
+        if held is not None and share < held[0][0]:
+            continue  # ranks compare by the share first: it cannot win the cell
+        rank = (share, size, far, compiled.expectation, -compiled.order)
+        if held is None or rank > held[0]:
+            held = (rank, compiled)
+    return first, relative, held, arrival
