@@ -619,29 +619,50 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
         return (), None, None
     # a rule that only keeps some other cell as it is does not set the bar: that the wall
     # behind the agent stays a wall says nothing about the cell it steps into
-    top = max((rank[0] for rank, compiled in best.values() if not compiled.inert),
-              default=max(rank[0] for rank, _ in best.values()))
+    top = None
+    for rank, compiled in best.values():
+        if not compiled.inert and (top is None or rank[0] > top):
+            top = rank[0]
+    if top is None:
+        top = max(rank[0] for rank, _ in best.values())
+    counts = group.counts
     entries = []
+    claim = None
     for relative, (rank, compiled) in best.items():
         cell = q + relative
-        if rank[0] < top and not (  # only a rule that keeps its cell can be above it ...
+        share = rank[0]
+        if share < top and not (  # only a rule that keeps its cell can be above it ...
                 in_the_way and _in_the_way(cells, cell, compiled, encounter_code)):
             continue  # ... but for one that the agent alone keeps from bringing the object in
-        encounter = encounter_code is not None and rank[0] < 1.0 and all(
-            cells[cell + delta] in (code, encounter_code) for delta, code in compiled.conditions)
-        if rank[0] < 1.0 and not group.counts and any(
-                cells[cell + delta] != code for delta, code in compiled.sources):
-            # a rule only watched, matching in part, foresees nothing where what it would
-            # bring in is not there to come: a rule learned beside the cat, matched in part
-            # at the cup, must not foresee a cat walking in out of the floor, nor out of the
-            # agent standing where the cat would come from
-            continue
-        say = min(rank[0], compiled.doubt) if group.counts or encounter else None
+        encounter = False
+        if share < 1.0:
+            if encounter_code is not None and not counts:  # failing only for the agent
+                encounter = True
+                for delta, code in compiled.conditions:
+                    value = cells[cell + delta]
+                    if value != code and value != encounter_code:
+                        encounter = False
+                        break
+            if not counts and _wanting(cells, cell, compiled.sources):
+                # a rule only watched, matching in part, foresees nothing where what it
+                # would bring in is not there to come: a rule learned beside the cat,
+                # matched in part at the cup, must not foresee a cat walking in out of the
+                # floor, nor out of the agent standing where the cat would come from
+                continue
+        say = (share if share < compiled.doubt else compiled.doubt) \
+            if counts or encounter else None
         entries.append((relative, (rank, compiled, say)))
-    claims = [(rank, compiled.rule) for _, (rank, compiled, _) in entries
-              if compiled.changes_values]
-    return (tuple(entries), max(claims, key=lambda claim: claim[0]) if claims else None,
-            arrival)
+        if compiled.changes_values and (claim is None or rank > claim[0]):
+            claim = (rank, compiled.rule)
+    return tuple(entries), claim, arrival
+
+
+def _wanting(cells: bytes, cell: int, sources: tuple[tuple[int, int], ...]) -> bool:
+    """Whether some cell a rule would bring its object in from (``sources``) lacks it."""
+    for delta, code in sources:
+        if cells[cell + delta] != code:
+            return True
+    return False
 
 
 def _screened(cells: bytes, q: int, unpacked: tuple, agent: Optional[int],
