@@ -740,9 +740,9 @@ def _bucket_choice(cells: bytes, q: int, bucket: tuple, agent: Optional[int],
                    encounter_code: Optional[int], in_the_way: bool,
                    walked_into: Optional[frozenset]) -> tuple:
     """One bucket's part of :func:`_bucketed`: ``(first, relative, (rank, rule), arrival)``,
-    the rules its cell's value lets in matched best first, so that a rule ranked below one
-    that matched in full is passed over unmatched; ``(rank, rule)`` None where none is let
-    in, ``first`` the place of the first of them."""
+    the rules its cell's value lets in matched best first by :func:`_screened`, so that a
+    rule ranked below one that matched in full is passed over unmatched; ``(rank, rule)``
+    None where none is let in, ``first`` the place of the first of them."""
     anchor, relative, plain, by_own, screened = bucket[:5]
     cell = q - anchor
     value = cells[cell]
@@ -759,29 +759,7 @@ def _bucket_choice(cells: bytes, q: int, bucket: tuple, agent: Optional[int],
     ranked = by_own.get(value, plain)
     if ranked is None:
         return None, relative, None, None
-    first, entries = ranked
-    moving = agent is not None and anchor != 0  # a rule here may put the agent there
-    held = None
-    arrival = None
-    for _, _, compiled, _, _, ceiling, checks, result, size in entries:
-        arriving = moving and result == agent
-        if held is not None and not arriving and held[0] > ceiling:
-            continue  # held by a rule ranked above the best this one can be
-        matched = 0
-        far = 0
-        for delta, code, reach in checks:
-            if cells[cell + delta] == code:
-                matched += 1
-            else:
-                far += reach
-        share = matched / size
-        if arriving and (arrival is None or share > arrival) and all(
-                _untried(cells[cell + delta], code, walked_into)
-                for delta, code, _ in checks):
-            arrival = share  # it fails only where the agent has not seen, or not tried
-        if held is not None and share < held[0][0]:
-            continue  # ranks compare by the share first: it cannot win the cell
-        rank = (share, size, far, compiled.expectation, -compiled.order)
-        if held is None or rank > held[0]:
-            held = (rank, compiled)
-    return first, relative, held, arrival
+    first, entries = ranked  # best first: a rule ranked below a full match goes unmatched
+    chosen, arrived = _screened(cells, q, entries, agent, encounter_code, in_the_way,
+                                walked_into)
+    return first, relative, chosen.get(relative), arrived
