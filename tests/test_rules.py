@@ -1182,9 +1182,8 @@ def test_the_bucketed_match_chooses_as_rule_by_rule_does(target, monkeypatch):
     from nace_cli.runner import AgentRun
     from nace_cli.targets import new_agent, open_target
 
-    score_around, screened = predictor_module._score_around, predictor_module._screened
+    score_around, choice = predictor_module._score_around, predictor_module._bucket_choice
     calls = {"compared": 0, "agent on the cell": 0}
-    comparing = []
 
     class RuleByRule:  # the same group, without its buckets
         def __init__(self, group):
@@ -1195,20 +1194,93 @@ def test_the_bucketed_match_chooses_as_rule_by_rule_does(target, monkeypatch):
         chosen = score_around(cells, q, group, *rest)
         if group.buckets is not None:
             calls["compared"] += 1
-            comparing.append(True)
             assert score_around(cells, q, RuleByRule(group), *rest) == chosen
-            comparing.pop()
         return chosen
 
-    def counted(*arguments):
-        if not comparing:  # a bucket's rules, one by one, for the agent on its cell
+    def counted(cells, q, bucket, agent, encounter_code, in_the_way, walked_into):
+        if in_the_way and cells[q - bucket[0]] == encounter_code:  # the agent on the cell
             calls["agent on the cell"] += 1
-        return screened(*arguments)
+        return choice(cells, q, bucket, agent, encounter_code, in_the_way, walked_into)
 
     monkeypatch.setattr(predictor_module, "_score_around", compared)
-    monkeypatch.setattr(predictor_module, "_screened", counted)
+    monkeypatch.setattr(predictor_module, "_bucket_choice", counted)
     opened = open_target(target)
     stepper = AgentRun(opened.env, new_agent(opened, AgentConfig(), 1), 1)
     for _ in range(40):
         stepper.step()
     assert calls["compared"] > 100 and calls["agent on the cell"] > 10, calls
+
+
+def test_the_bucketed_match_chooses_as_rule_by_rule_does_on_random_rules(monkeypatch):
+    """The same comparison as above on made-up groups: random rules of one to four
+    preconditions (some on their own cell, some tied to what it holds), random maps with the
+    agent in them, every setting the matching reads, and a memo small enough to be cleared
+    often. The order of the choices counts (it breaks ties between anchors), so a lost
+    reordering of the cells fails here where a short run may not show it."""
+    import random
+
+    from nace_cli.agent import predictor as predictor_module
+
+    monkeypatch.setattr(predictor_module, "MEMO_LIMIT", 7)
+    glyphs = {"@": 1, "b": 2, "c": 3, "#": 4, " ": 5}
+    width, height = 10, 10
+    padded = width + 2 * PAD
+
+    class RuleByRule:
+        def __init__(self, group):
+            self.__dict__.update(group.__dict__)
+            self.buckets = None
+
+    rng = random.Random(5)
+    compared = agent_on_cell = reordered = 0
+    for _ in range(20):
+        rules = set()
+        many = rng.randint(3, 40)
+        while len(rules) < many:
+            offsets = {(0, 0)} if rng.random() < 0.7 else set()
+            size = rng.randint(1, 4)
+            while len(offsets) < size:
+                offsets.add((rng.randint(-2, 2), rng.randint(-2, 2)))
+            conditions = tuple(sorted((dr, dc, rng.choice("@bc# ")) for dr, dc in offsets))
+            rules.add(Rule(rng.choice(("left", "right")), (), conditions,
+                           rng.choice("@bc# "), rng.choice((-1, 0, 0, 1)),
+                           () if rng.random() < 0.8 else (1,)))
+        weighed = [(rule, rng.random()) for rule in sorted(rules)]
+        predictor = Predictor(
+            weighed, glyphs, padded, [1, 2, 3], self_code=1,
+            world_curiosity=rng.random() < 0.5, encounter_curiosity=rng.random() < 0.7,
+            agent_persists=rng.random() < 0.7, encounters_in_the_way=rng.random() < 0.7,
+            walked_into=frozenset(rng.sample(range(1, 6), rng.randint(0, 4)))
+            if rng.random() < 0.7 else None)
+        settings = (predictor.encounter_code, predictor.persistent_code,
+                    predictor.in_the_way, predictor.walked_into)
+        for _ in range(100):
+            cells = bytearray([4] * (padded * (height + 2 * PAD)))
+            alphabet = rng.choice(((0, 2, 3, 4, 5), (0, 4, 5), (2, 4), (2, 3, 5, 4, 4)))
+            inside = [r * padded + c for r in range(PAD, PAD + height)
+                      for c in range(PAD, PAD + width)]
+            for cell in inside:
+                cells[cell] = rng.choice(alphabet)
+            cells[rng.choice(inside)] = 1
+            cells = bytes(cells)
+            anchors = [cell for cell in inside if cells[cell] in (1, 2, 3)]
+            for by_code in predictor.groups.values():
+                for code, group in by_code.items():
+                    if group.buckets is None:
+                        continue
+                    for q in anchors:
+                        if cells[q] != code:
+                            continue
+                        chosen = predictor_module._score_around(cells, q, group, *settings)
+                        assert chosen == predictor_module._score_around(
+                            cells, q, RuleByRule(group), *settings)
+                        compared += 1
+                        relatives = [relative for relative, _ in chosen[0]]
+                        order = [bucket[1] for bucket in group.buckets
+                                 if bucket[1] in relatives]
+                        reordered += relatives != order
+                        agent_on_cell += predictor.in_the_way and any(
+                            cells[q + bucket[1]] == predictor.encounter_code
+                            for bucket in group.buckets)
+    assert compared > 50_000 and reordered > 100 and agent_on_cell > 1000, \
+        (compared, reordered, agent_on_cell)

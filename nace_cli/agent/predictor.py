@@ -27,7 +27,8 @@ from nace_cli.agent.state import UNKNOWN
 
 CACHE_LIMIT = 200_000
 MEMO_LIMIT = 20_000
-"""Most states whose predictions a predictor keeps to look up; past it, it starts over."""
+"""Most states whose predictions a predictor keeps to look up, and most choices a bucket of
+rules keeps (:attr:`AnchorGroup.buckets`); past it, each starts over."""
 MISSING = object()
 """What a memo lookup gives for a prediction not made yet (None is a prediction: no change)."""
 STILL = object()
