@@ -1172,6 +1172,14 @@ def test_weighing_finds_the_same_cells_whichever_way_a_rule_is_matched(few, monk
             assert matcher.count(rule, codes, result, values_wrong) == expected, (trial, rule)
 
 
+class RuleByRule:
+    """A group of rules as it is, but without its buckets: matched rule by rule."""
+
+    def __init__(self, group) -> None:
+        self.__dict__.update(group.__dict__)
+        self.buckets = None
+
+
 @pytest.mark.parametrize("target", ["food-with-cat", "soccer"])
 def test_the_bucketed_match_chooses_as_rule_by_rule_does(target, monkeypatch):
     """The predictor matches a group's rules cell by cell, the best ranked first and each
@@ -1184,11 +1192,6 @@ def test_the_bucketed_match_chooses_as_rule_by_rule_does(target, monkeypatch):
 
     score_around, choice = predictor_module._score_around, predictor_module._bucket_choice
     calls = {"compared": 0, "agent on the cell": 0}
-
-    class RuleByRule:  # the same group, without its buckets
-        def __init__(self, group):
-            self.__dict__.update(group.__dict__)
-            self.buckets = None
 
     def compared(cells, q, group, *rest):
         chosen = score_around(cells, q, group, *rest)
@@ -1225,11 +1228,6 @@ def test_the_bucketed_match_chooses_as_rule_by_rule_does_on_random_rules(monkeyp
     glyphs = {"@": 1, "b": 2, "c": 3, "#": 4, " ": 5}
     width, height = 10, 10
     padded = width + 2 * PAD
-
-    class RuleByRule:
-        def __init__(self, group):
-            self.__dict__.update(group.__dict__)
-            self.buckets = None
 
     rng = random.Random(5)
     compared = agent_on_cell = reordered = 0
