@@ -747,20 +747,19 @@ def _bucket_choice(cells: bytes, q: int, bucket: tuple, agent: Optional[int],
     anchor, relative, plain, by_own, screened = bucket[:5]
     cell = q - anchor
     value = cells[cell]
+    first = None
     if in_the_way and value == encounter_code:  # the agent on the cell: rule by rule
-        indices, in_order = screened
-        chosen, arrived = _screened(cells, q, in_order, agent, encounter_code, in_the_way,
-                                    walked_into)
-        if not chosen:
-            return None, relative, None, arrived
-        first = next(index for index, (_, _, compiled, _, own, *_) in zip(indices, in_order)
-                     if own is None or own == value or
-                     _in_the_way(cells, cell, compiled, encounter_code))
-        return first, relative, chosen[relative], arrived
-    ranked = by_own.get(value, plain)
-    if ranked is None:
-        return None, relative, None, None
-    first, entries = ranked  # best first: a rule ranked below a full match goes unmatched
+        indices, entries = screened
+    else:
+        ranked = by_own.get(value, plain)
+        if ranked is None:
+            return None, relative, None, None
+        first, entries = ranked  # best first: a rule ranked below a full match goes unmatched
     chosen, arrived = _screened(cells, q, entries, agent, encounter_code, in_the_way,
                                 walked_into)
-    return first, relative, chosen.get(relative), arrived
+    held = chosen.get(relative)
+    if held is not None and first is None:  # the first rule that the screening let in
+        first = next(index for index, (_, _, compiled, _, own, *_) in zip(indices, entries)
+                     if own is None or own == value or
+                     _in_the_way(cells, cell, compiled, encounter_code))
+    return first, relative, held, arrived
