@@ -1282,3 +1282,89 @@ def test_the_bucketed_match_chooses_as_rule_by_rule_does_on_random_rules(monkeyp
                             for bucket in group.buckets)
     assert compared > 50_000 and reordered > 100 and agent_on_cell > 1000, \
         (compared, reordered, agent_on_cell)
+
+
+def _foreseen(prediction: Optional[Prediction]) -> Optional[tuple]:
+    """All a prediction says, with the rule it applied at each cell and how well it matched."""
+    if prediction is None:
+        return None
+    return (prediction.cells, prediction.anchors, prediction.inventory, prediction.certainty,
+            prediction.reward, prediction.objective,
+            {cell: (compiled.rule, share) for cell, (compiled, share) in
+             (prediction.applied or {}).items()})
+
+
+@pytest.mark.parametrize("target", ["keys-and-doors", "minigrid:MiniGrid-Unlock-v0",
+                                    "minigrid:MiniGrid-KeyCorridorS3R1-v0"])
+def test_a_predictor_that_takes_over_rules_predicts_as_one_made_afresh(target, monkeypatch):
+    """A predictor takes over from the one before it the rules of each action and load that
+    are as they were (``Predictor.partitions``), with their groups and what those have worked
+    out. Made afresh from the same rules, with nothing taken over and nothing compiled
+    before, a predictor must foresee the same from every state the agent decides in and one
+    step on, in a run that learns, where some loads are taken over and some made again."""
+    from nace_cli.agent import agent as agent_module
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+
+    afresh: dict[int, Predictor] = {}
+    counts = {"taken over": 0, "made again": 0, "states": 0}
+
+    class Recorded(Predictor):
+        def __init__(self, *args, previous=None, **kwargs):
+            super().__init__(*args, previous=previous, **kwargs)
+            if previous is not None:
+                afresh[id(self)] = Predictor(*args, **{**kwargs, "compiled_parts": None})
+                for load, part in self.partitions.items():
+                    taken = part is previous.partitions.get(load)
+                    counts["taken over" if taken else "made again"] += 1
+
+    monkeypatch.setattr(agent_module, "Predictor", Recorded)
+    opened = open_target(target)
+    agent = new_agent(opened, AgentConfig(), 1)
+    stepper = AgentRun(opened.env, agent, 1)
+    actions = opened.env.spec.actions
+    for _ in range(120):
+        stepper.next_decision()
+        predictor, start = agent.model()
+        twin = afresh.get(id(predictor))
+        if twin is not None:
+            assert (twin.can_gain, twin.world_moves, twin.gain_possible(start.cells)) == \
+                (predictor.can_gain, predictor.world_moves, predictor.gain_possible(start.cells))
+            assert list(twin.groups) == list(predictor.groups)
+            states = [start] + [
+                following for following in (
+                    predictor.predict(start.cells, start.anchors, start.inventory, action,
+                                      keep=False) for action in actions)
+                if following is not None]
+            for state in states:
+                for action in actions:
+                    assert _foreseen(twin.predict(state.cells, state.anchors, state.inventory,
+                                                  action, keep=False)) == \
+                        _foreseen(predictor.predict(state.cells, state.anchors,
+                                                    state.inventory, action, keep=False))
+                counts["states"] += 1
+        stepper.step()
+    assert counts["taken over"] > 30 and counts["made again"] > 30 and \
+        counts["states"] > 200, counts
+
+
+def test_a_predictor_takes_over_no_rules_that_a_glyph_seen_since_lets_match():
+    """Rules on a glyph the map has not shown yet cannot match, and are left out; once it
+    has been seen, a predictor following one that left them out must not take that over."""
+    belief = belief_of("""
+        oooooo
+        oxf  o
+        oooooo
+        """)
+    codes = belief.codebook.codes
+    rules = [(r, 0.9) for r in WALKING + WALLS + EATING]
+    unseen = {glyph: code for glyph, code in codes.items() if glyph != "f"}
+    made = dict(padded_width=belief.padded_width, focus_codes=[codes["x"]], where=belief.flat,
+                self_code=codes["x"])
+    before = Predictor(rules, unseen, **made)
+    after = Predictor(rules, codes, **made, previous=before)
+    start = Prediction(belief.cells(), (belief.flat((1, 1)),), (), 1.0, 0.0, False)
+    blind = before.predict(start.cells, start.anchors, (), "right")
+    assert blind is None or blind.reward == 0
+    eaten = after.predict(start.cells, start.anchors, (), "right")
+    assert eaten.desired and eaten.reward == 1

@@ -445,8 +445,10 @@ class NaceAgent:
             self._predictor.remember = True  # the rules hold still: its searches repeat
             return self._predictor  # it predicts what a new one would, and remembers more
         holds_for = (self_code, self.belief.padded_width)
+        previous = self._predictor
         if self._compiled[0] != holds_for or len(self._compiled[1]) > COMPILED_LIMIT:
             self._compiled = (holds_for, {})
+            previous = None
         self._predictor = Predictor(rules, codes, self.belief.padded_width, focus_codes,
                                     objective, where=self.belief.flat, self_code=self_code,
                                     world_curiosity=config.world_curiosity,
@@ -457,7 +459,8 @@ class NaceAgent:
                                     encounters_in_the_way=config.encounters_in_the_way,
                                     walked_into=walked_into,
                                     stays_unless_placed=config.stays_unless_placed,
-                                    borrowed_loads=config.borrowed_loads)
+                                    borrowed_loads=config.borrowed_loads,
+                                    previous=previous)
         return self._predictor
 
     def _objective_codes(self) -> Optional[tuple[int, int, int]]:

@@ -252,6 +252,26 @@ class Prediction:
         return {cell: (compiled, rank[0]) for cell, (rank, compiled, _) in self.best.items()}
 
 
+class Partition:
+    """The rules of one action and load as a predictor uses them: compiled, and grouped by
+    the value each is anchored on. What it predicts depends only on ``basis``, so a
+    predictor whose rules of that action and load rest on the same basis takes it over from
+    the one before, groups, memos and all."""
+
+    def __init__(self, basis: tuple) -> None:
+        self.basis = basis
+        """The setting the rules were compiled under, and each rule with its expectation and
+        doubt, in their order."""
+        self.groups: dict[int, AnchorGroup] = {}
+        self.compiled: list[CompiledRule] = []
+        self.first: Optional[int] = None
+        """The place among the members of the first rule that compiled (None: none did)."""
+        self.moves = False
+        """Whether some rule foresees the world change a cell by itself."""
+        self.gains = False
+        """Whether some rule foresees a reward."""
+
+
 class Predictor:
     """Predicts with a fixed set of rules; build a new one whenever the rules change."""
 
@@ -267,7 +287,8 @@ class Predictor:
                  encounters_in_the_way: bool = False,
                  walked_into: Optional[frozenset] = None,
                  stays_unless_placed: bool = False,
-                 borrowed_loads: bool = False) -> None:
+                 borrowed_loads: bool = False,
+                 previous: Optional["Predictor"] = None) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
@@ -276,11 +297,17 @@ class Predictor:
         the agent into another cell, failing there only on values it has never moved toward,
         counts as one failing on a cell not seen yet (None: only on cells not seen yet).
         ``stays_unless_placed``, with ``agent_persists``: a step that foresees the agent
-        nowhere, where no such rule would put it anywhere, foresees it where it was."""
+        nowhere, where no such rule would put it anywhere, foresees it where it was.
+        ``previous``: the predictor this one follows, for the same map width and agent's
+        code; the rules of each action and load that are as they were there, in the same
+        order, weights and doubts, are not compiled again but taken over with what their
+        groups have worked out (:class:`Partition`): a step changes the weights of one
+        action's rules, and seldom more."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
         self.objective = objective
+        self.world_curiosity = world_curiosity
         self.groups: dict[tuple[str, tuple[int, ...]], dict[int, AnchorGroup]] = {}
         self.can_gain = objective is not None
         """Whether some prediction could be a gain: the level has an objective, or some rule
@@ -292,41 +319,50 @@ class Predictor:
         self._makers: Optional[list[tuple[frozenset, int, bool]]] = None
         """For each rule, once :meth:`gain_possible` is first asked: the values it reads, the
         value it brings about and whether it foresees a reward."""
+        self.persistent_code = self_code if agent_persists else None
+        """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
+        would have put it into a cell not seen yet, is no more certain than that rule."""
+        self.walked_into = walked_into if agent_persists else None
+        """With ``agent_persists``, where given: the values the agent has moved toward."""
+        self.encounter_code = self_code if encounter_curiosity else None
+        """With encounter curiosity: a rule not about the agent still counts toward the
+        certainty where the agent stands on one of the cells it reads."""
+        self.in_the_way = encounters_in_the_way and encounter_curiosity
+        """With ``encounters_in_the_way``: an encounter counts even where another rule
+        anchored on the same object matches in full (the ball's cell empties for certain)."""
+        # what a load's groups, and what they work out, rest on beside its own rules
+        setting = (len(codes), self.focus_codes, self_code, padded_width, world_curiosity,
+                   self.persistent_code, self.encounter_code, self.in_the_way,
+                   self.walked_into)
+        loads: dict[tuple[str, tuple[int, ...]], list[tuple[int, Rule, float]]] = {}
         for order, (rule, expectation) in enumerate(rules):
-            compiled = self._compile(rule, order, expectation, codes, where, doubtful,
-                                     compiled_parts)
-            if compiled is None:
-                continue
-            self._compiled.append(compiled)
-            if not compiled.about_self and not compiled.inert:
-                self.world_moves = True
-            if rule.reward > 0:
-                self.can_gain = True
-            by_code = self.groups.setdefault((rule.action, rule.inventory), {})
-            about_self = compiled.about_self
-            for delta, code in compiled.conditions:
-                if code == self_code if about_self else code in self.focus_codes:
-                    group = by_code.get(code)
-                    if group is None:
-                        # unless asked to, the agent is not curious about what it cannot
-                        # bring about: a cat's uncertain turn is watched, not planned for
-                        group = by_code[code] = AnchorGroup(
-                            padded_width, counts=world_curiosity or code == self_code)
-                    group.add(delta, compiled)
-        for by_code in self.groups.values():
-            for group in by_code.values():
-                group.freeze()
+            loads.setdefault((rule.action, rule.inventory), []).append(
+                (order, rule, expectation))
+        earlier = previous.partitions if previous is not None else {}
+        self.partitions: dict[tuple[str, tuple[int, ...]], Partition] = {}
+        """The rules of each action and load, compiled and grouped (:class:`Partition`)."""
+        placed = []
+        for load, members in loads.items():
+            basis = (setting, tuple((rule, expectation, doubtful.get(rule) if doubtful else None)
+                                    for _, rule, expectation in members))
+            part = earlier.get(load)
+            if part is None or part.basis != basis:
+                part = self._partition(basis, members, codes, where, doubtful, compiled_parts)
+            self.partitions[load] = part
+            if part.first is not None:  # in the order of the first rule of each that compiles
+                placed.append((members[part.first][0], load, part))
+        placed.sort(key=lambda entry: entry[0])
+        for _, load, part in placed:
+            self.groups[load] = part.groups
+            self._compiled.extend(part.compiled)
+            self.world_moves = self.world_moves or part.moves
+            self.can_gain = self.can_gain or part.gains
         self.signature = made_of if made_of is not None else signature(
             rules, codes, self.focus_codes, objective, self_code, world_curiosity,
             encounter_curiosity, doubtful)
         """All the predictions rest on (:func:`signature`): two predictors of one signature
         predict the same."""
         self.positional = any(rule.where is not None for rule, _ in rules)
-        self.persistent_code = self_code if agent_persists else None
-        """With ``agent_persists``: the agent's code. A prediction that loses it, where a rule
-        would have put it into a cell not seen yet, is no more certain than that rule."""
-        self.walked_into = walked_into if agent_persists else None
-        """With ``agent_persists``, where given: the values the agent has moved toward."""
         self.stays_unless_placed = stays_unless_placed and agent_persists
         """Whether a prediction that loses the agent, where no rule would put it into a cell
         untried, keeps it where it was (the rules still say how sure of the step they are)."""
@@ -334,13 +370,11 @@ class Predictor:
         """Whether an action with no rule under what the agent carries is foreseen, unsure, by
         its rules under the load it has the most rules for (:meth:`_donor`)."""
         self._donors: dict[str, Optional[dict]] = {}
-        self.encounter_code = self_code if encounter_curiosity else None
-        """With encounter curiosity: a rule not about the agent still counts toward the
-        certainty where the agent stands on one of the cells it reads."""
-        self.in_the_way = encounters_in_the_way and encounter_curiosity
-        """With ``encounters_in_the_way``: an encounter counts even where another rule
-        anchored on the same object matches in full (the ball's cell empties for certain)."""
         self.cache: dict = {}
+        """What each group's rules work out around an anchor, by the cells they read there
+        (:func:`_score_around`). Not taken over from ``previous``: a cache kept from
+        predictor to predictor grows to its limit, and lookups in it came out slower than
+        working the contributions out again (food-with-cat 128 to 112 steps/s)."""
         self.memo: dict[tuple, dict[str, Optional[Prediction]]] = {}
         self.remember = False
         """Whether to keep predictions to look up; worth it only for a predictor used again."""
@@ -384,6 +418,39 @@ class Predictor:
         parts[1] = CompiledRule(rule, order, conditions, result, expectation, at, reach, own,
                                 sources, doubt, inert, about_self, layouts)
         return parts[1]
+
+    def _partition(self, basis: tuple, members: list[tuple[int, Rule, float]],
+                   codes: dict[str, int], where, doubtful: Optional[dict[Rule, float]],
+                   kept: Optional[dict]) -> "Partition":
+        """The rules of one action and load (``members``: each with its place among all the
+        rules, and its expectation), compiled and grouped by the value they are anchored on."""
+        part = Partition(basis)
+        by_code = part.groups
+        self_code, focus_codes, width = self.self_code, self.focus_codes, self.width
+        for index, (order, rule, expectation) in enumerate(members):
+            compiled = self._compile(rule, order, expectation, codes, where, doubtful, kept)
+            if compiled is None:
+                continue
+            if part.first is None:
+                part.first = index
+            part.compiled.append(compiled)
+            if not compiled.about_self and not compiled.inert:
+                part.moves = True
+            if rule.reward > 0:
+                part.gains = True
+            about_self = compiled.about_self
+            for delta, code in compiled.conditions:
+                if code == self_code if about_self else code in focus_codes:
+                    group = by_code.get(code)
+                    if group is None:
+                        # unless asked to, the agent is not curious about what it cannot
+                        # bring about: a cat's uncertain turn is watched, not planned for
+                        group = by_code[code] = AnchorGroup(
+                            width, counts=self.world_curiosity or code == self_code)
+                    group.add(delta, compiled)
+        for group in by_code.values():
+            group.freeze()
+        return part
 
     def gain_possible(self, cells: bytes) -> bool:
         """Whether the rules could bring about a gain from ``cells`` at all: whether some
