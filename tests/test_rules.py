@@ -1294,20 +1294,23 @@ def _foreseen(prediction: Optional[Prediction]) -> Optional[tuple]:
              (prediction.applied or {}).items()})
 
 
-@pytest.mark.parametrize("target", ["keys-and-doors", "minigrid:MiniGrid-Unlock-v0",
+@pytest.mark.parametrize("target", ["keys-and-doors", "food-with-cat",
+                                    "minigrid:MiniGrid-Unlock-v0",
                                     "minigrid:MiniGrid-KeyCorridorS3R1-v0"])
 def test_a_predictor_that_takes_over_rules_predicts_as_one_made_afresh(target, monkeypatch):
     """A predictor takes over from the one before it the rules of each action and load that
     are as they were (``Predictor.partitions``), with their groups and what those have worked
-    out. Made afresh from the same rules, with nothing taken over and nothing compiled
-    before, a predictor must foresee the same from every state the agent decides in and one
-    step on, in a run that learns, where some loads are taken over and some made again."""
+    out, and of the loads made again, the buckets of rules that are as they were
+    (``AnchorGroup.freeze``). Made afresh from the same rules, with nothing taken over and
+    nothing compiled before, a predictor must foresee the same from every state the agent
+    decides in and one step on, in a run that learns, where some loads or buckets are taken
+    over and some made again."""
     from nace_cli.agent import agent as agent_module
     from nace_cli.runner import AgentRun
     from nace_cli.targets import new_agent, open_target
 
     afresh: dict[int, Predictor] = {}
-    counts = {"taken over": 0, "made again": 0, "states": 0}
+    counts = {"taken over": 0, "made again": 0, "buckets taken over": 0, "states": 0}
 
     class Recorded(Predictor):
         def __init__(self, *args, previous=None, **kwargs):
@@ -1317,6 +1320,9 @@ def test_a_predictor_that_takes_over_rules_predicts_as_one_made_afresh(target, m
                 for load, part in self.partitions.items():
                     taken = part is previous.partitions.get(load)
                     counts["taken over" if taken else "made again"] += 1
+                    if not taken:
+                        counts["buckets taken over"] += sum(
+                            group.taken_over for group in part.groups.values())
 
     monkeypatch.setattr(agent_module, "Predictor", Recorded)
     opened = open_target(target)
@@ -1344,8 +1350,8 @@ def test_a_predictor_that_takes_over_rules_predicts_as_one_made_afresh(target, m
                                                     state.inventory, action, keep=False))
                 counts["states"] += 1
         stepper.step()
-    assert counts["taken over"] > 30 and counts["made again"] > 30 and \
-        counts["states"] > 200, counts
+    assert counts["taken over"] + counts["buckets taken over"] > 30 and \
+        counts["made again"] > 30 and counts["states"] > 200, counts
 
 
 def test_a_predictor_takes_over_no_rules_that_a_glyph_seen_since_lets_match():

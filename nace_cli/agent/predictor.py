@@ -115,9 +115,12 @@ class AnchorGroup:
         if others:
             self.others.update(others)
 
-    def freeze(self) -> None:
+    def freeze(self, earlier: Optional["AnchorGroup"] = None) -> None:
         """Fix the footprint: the cells around an anchor that this group's rules read, as a
-        row slice ``[a:b]``, a column slice ``[c:d:w]`` and any other cells (offsets)."""
+        row slice ``[a:b]``, a column slice ``[c:d:w]`` and any other cells (offsets).
+        ``earlier``: the group of the same action, load and value in the predictor before,
+        made under the same setting; each of its buckets whose rules are the very ones of a
+        bucket here, in the same places, is taken over with what it has worked out."""
         w = self.width
         self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
                       self.row_span[1] * w + 1, w)
@@ -127,8 +130,13 @@ class AnchorGroup:
              compiled.checks, compiled.result, compiled.size)
             for anchor, compiled in self.entries)
         """The entries with what matching reads of each rule at hand, in the same order."""
+        self.taken_over = 0
+        """How many buckets were taken over from ``earlier``."""
+        self.made: Optional[dict] = None
+        """Each bucket by its anchor, with the rules it was made of and their places, for the
+        group that follows to take over."""
         self.buckets = None if any(entry[3] is not None for entry in self.unpacked) else \
-            self._buckets()
+            self._buckets(earlier.made if earlier is not None else None)
         """The entries by the cell they predict, for :func:`_score_around` (None where some
         rule holds at one place only: then every entry is screened as it comes). Each bucket
         is ``(anchor, relative, plain, by_own, screened)``: the rules to match where the
@@ -141,7 +149,7 @@ class AnchorGroup:
         (``footprint``), and what was found for each value of those cells (``known``), since
         nothing else decides it."""
 
-    def _buckets(self) -> tuple:
+    def _buckets(self, earlier: Optional[dict]) -> tuple:
         by_anchor: dict[int, list[tuple[int, tuple]]] = {}
         for index, entry in enumerate(self.unpacked):
             by_anchor.setdefault(entry[0], []).append((index, entry))
@@ -154,22 +162,33 @@ class AnchorGroup:
                                  reverse=True)))
 
         buckets = []
+        self.made = {}
         for anchor, indexed in by_anchor.items():
-            plain = [(index, entry) for index, entry in indexed if entry[4] is None]
-            owns = {entry[4] for _, entry in indexed if entry[4] is not None}
-            by_own = {value: ranked(plain + [(index, entry) for index, entry in indexed
-                                             if entry[4] == value]) for value in owns}
-            read = {-anchor + delta for _, entry in indexed for delta, _, _ in entry[6]}
-            buckets.append([anchor, -anchor, ranked(plain), by_own,
-                            (tuple(index for index, _ in indexed),
-                             tuple(entry for _, entry in indexed)),
-                            sorted(read | {-anchor}), {}])
+            rules = tuple((index, entry[2]) for index, entry in indexed)
+            old = earlier.get(anchor) if earlier is not None else None
+            if old is not None and len(old[0]) == len(rules) and all(
+                    index == was and compiled is had
+                    for (index, compiled), (was, had) in zip(rules, old[0])):
+                bucket = old[1]  # the same rules in the same places: the same choices
+                self.taken_over += 1
+            else:
+                plain = [(index, entry) for index, entry in indexed if entry[4] is None]
+                owns = {entry[4] for _, entry in indexed if entry[4] is not None}
+                by_own = {value: ranked(plain + [(index, entry) for index, entry in indexed
+                                                 if entry[4] == value]) for value in owns}
+                read = {-anchor + delta for _, entry in indexed for delta, _, _ in entry[6]}
+                bucket = (anchor, -anchor, ranked(plain), by_own,
+                          (tuple(index for index, _ in indexed),
+                           tuple(entry for _, entry in indexed)),
+                          tuple(sorted(read | {-anchor})), {})
+            self.made[anchor] = (rules, bucket)
+            buckets.append(bucket)
         low = min(bucket[5][0] for bucket in buckets)
         self.window = (low, max(bucket[5][-1] for bucket in buckets) + 1)
         """The cells around an anchor that some bucket reads, as a slice ``[a:b]``."""
-        for bucket in buckets:
-            bucket[5] = itemgetter(*[offset - low for offset in bucket[5]])
-        return tuple(tuple(bucket) for bucket in buckets)
+        # the cells a bucket reads, as offsets, become what reads them from the window
+        return tuple(bucket[:5] + (itemgetter(*[offset - low for offset in bucket[5]]),
+                                   bucket[6]) for bucket in buckets)
 
 
 def _split(flat: int, width: int) -> tuple[int, int]:
@@ -347,7 +366,8 @@ class Predictor:
                                     for _, rule, expectation in members))
             part = earlier.get(load)
             if part is None or part.basis != basis:
-                part = self._partition(basis, members, codes, where, doubtful, compiled_parts)
+                part = self._partition(basis, members, codes, where, doubtful, compiled_parts,
+                                       part)
             self.partitions[load] = part
             if part.first is not None:  # in the order of the first rule of each that compiles
                 placed.append((members[part.first][0], load, part))
@@ -421,9 +441,12 @@ class Predictor:
 
     def _partition(self, basis: tuple, members: list[tuple[int, Rule, float]],
                    codes: dict[str, int], where, doubtful: Optional[dict[Rule, float]],
-                   kept: Optional[dict]) -> "Partition":
+                   kept: Optional[dict], previous: Optional["Partition"]) -> "Partition":
         """The rules of one action and load (``members``: each with its place among all the
-        rules, and its expectation), compiled and grouped by the value they are anchored on."""
+        rules, and its expectation), compiled and grouped by the value they are anchored on;
+        where ``previous`` (the same load's in the predictor before) was made under the same
+        setting, each group takes over the buckets of its group there that are as they were
+        (:meth:`AnchorGroup.freeze`)."""
         part = Partition(basis)
         by_code = part.groups
         self_code, focus_codes, width = self.self_code, self.focus_codes, self.width
@@ -448,8 +471,10 @@ class Predictor:
                         group = by_code[code] = AnchorGroup(
                             width, counts=self.world_curiosity or code == self_code)
                     group.add(delta, compiled)
-        for group in by_code.values():
-            group.freeze()
+        earlier = None if previous is None or previous.basis[0] != basis[0] else \
+            previous.groups
+        for code, group in by_code.items():
+            group.freeze(earlier.get(code) if earlier is not None else None)
         return part
 
     def gain_possible(self, cells: bytes) -> bool:
