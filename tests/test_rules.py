@@ -462,6 +462,23 @@ def test_usable_keeps_the_better_of_two_rules_with_the_same_cause():
     assert list(usable) == [moves]
 
 
+
+def test_usable_numbers_each_rule_by_where_its_cause_first_stands():
+    """``Knowledge.places``: for each rule given, the place among all the rules of the first
+    rule of its cause let in (what orders them), so that a rule keeps its number while rules
+    before it are left out."""
+    knowledge = Knowledge()
+    moves = rule("right", {(-1, 0): "x", (0, 0): "u"}, "x")
+    walks = rule("right", {(-1, 0): "x", (0, 0): " "}, "x")
+    swaps = rule("right", {(-1, 0): "x", (0, 0): "u"}, "u")
+    knowledge.rules = {moves: Evidence(3, 1), walks: Evidence(1, 0), swaps: Evidence(9, 0)}
+    config, rng = AgentConfig(), np.random.default_rng(0)
+    assert [r for r, _ in knowledge.usable(config, rng, False)] == [swaps, walks]
+    assert knowledge.places == [0, 1]  # swaps wins its cause, which stands where moves does
+    knowledge.rules[moves] = Evidence(1, 3)  # below the threshold: the cause is swaps' own
+    assert [r for r, _ in knowledge.usable(config, rng, False)] == [walks, swaps]
+    assert knowledge.places == [1, 2]
+
 def test_after_a_step_that_changed_nothing_rules_are_dropped_by_their_doubt():
     knowledge = Knowledge()
     sure = rule("right", {(-1, 0): "x", (0, 0): " "}, "x")

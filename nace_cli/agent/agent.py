@@ -431,6 +431,7 @@ class NaceAgent:
                 self._steps > self._overdue:
             nothing = True  # plans to a gain keep failing: try without each unsure belief
         rules = self.knowledge.usable(self.config, self.rng, nothing)
+        places = self.knowledge.places
         codes = self.codebook.codes
         focus_codes = [codes[g] for g in self.focus.members if g in codes]
         objective = self._objective_codes()
@@ -460,7 +461,7 @@ class NaceAgent:
                                     walked_into=walked_into,
                                     stays_unless_placed=config.stays_unless_placed,
                                     borrowed_loads=config.borrowed_loads,
-                                    previous=previous)
+                                    previous=previous, places=places)
         return self._predictor
 
     def _objective_codes(self) -> Optional[tuple[int, int, int]]:

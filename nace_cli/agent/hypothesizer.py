@@ -102,6 +102,11 @@ class Knowledge:
     """A loss has ended an episode (lava): then no loss is a price worth paying."""
     left_out: int = 0
     """How many rules the last call of :meth:`usable` left out at random."""
+    places: list[int] = field(default_factory=list)
+    """For each rule the last call of :meth:`usable` gave, in its order, where its place
+    comes among all the rules: that of the first rule of its cause let in, which is what
+    puts it in that order. Increasing, and unmoved by rules left out elsewhere (what a
+    predictor breaks ties by: ``CompiledRule.order``)."""
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20,
             rivals_count: bool = False) -> bool:
@@ -143,9 +148,11 @@ class Knowledge:
         """The rules to plan with: confident enough, the best of competing ones, and, after a
         step that changed nothing, each dropped at random by how unsure it is."""
         best: dict[tuple, tuple[Rule, float]] = {}
+        places: dict[tuple, int] = {}
         self.left_out = 0
-        for rule, evidence in self.rules.items():  # in the order they were made: ties go to
-            expectation = evidence.expectation     # the older rule, not to a one-off surprise
+        # in the order they were made: ties go to the older rule, not to a one-off surprise
+        for place, (rule, evidence) in enumerate(self.rules.items()):
+            expectation = evidence.expectation
             if expectation <= config.threshold:
                 continue
             if nothing_happened and rng.random() < 1.0 - expectation:
@@ -153,8 +160,11 @@ class Knowledge:
                 continue
             cause = rule.same_cause()
             held = best.get(cause)
+            if held is None:
+                places[cause] = place
             if held is None or expectation > held[1]:
                 best[cause] = (rule, expectation)
+        self.places = list(places.values())
         return list(best.values())
 
 

@@ -45,6 +45,9 @@ class CompiledRule:
 
     rule: Rule
     order: int
+    """The rule's place among the rules, which breaks ties: the earlier rule wins. Only its
+    order among the rules of its action and load counts (no others are ever compared), so
+    any increasing numbering of the rules will do (``Predictor``'s ``places``)."""
     conditions: tuple[tuple[int, int], ...]
     result: int
     expectation: float
@@ -307,7 +310,8 @@ class Predictor:
                  walked_into: Optional[frozenset] = None,
                  stays_unless_placed: bool = False,
                  borrowed_loads: bool = False,
-                 previous: Optional["Predictor"] = None) -> None:
+                 previous: Optional["Predictor"] = None,
+                 places: Optional[list[int]] = None) -> None:
         """``doubtful`` maps rules to the most certain a prediction by them can be (see
         ``CompiledRule.doubt``). ``compiled_parts``: what :meth:`_compile` worked out for
         each rule before, to be kept and used again by the predictors that follow, for one
@@ -321,7 +325,10 @@ class Predictor:
         code; the rules of each action and load that are as they were there, in the same
         order, weights and doubts, are not compiled again but taken over with what their
         groups have worked out (:class:`Partition`): a step changes the weights of one
-        action's rules, and seldom more."""
+        action's rules, and seldom more. ``places``: an increasing number for each rule, to
+        break ties by (``CompiledRule.order``; by default its place in ``rules``): numbered
+        by where they stand among all the agent's rules (``Knowledge.places``), a rule keeps
+        its number while others come and go, and its compiled form with it."""
         self.width = padded_width
         self.self_code = self_code
         self.focus_codes = frozenset(focus_codes)
@@ -356,7 +363,7 @@ class Predictor:
         loads: dict[tuple[str, tuple[int, ...]], list[tuple[int, Rule, float]]] = {}
         for order, (rule, expectation) in enumerate(rules):
             loads.setdefault((rule.action, rule.inventory), []).append(
-                (order, rule, expectation))
+                (order if places is None else places[order], rule, expectation))
         earlier = previous.partitions if previous is not None else {}
         self.partitions: dict[tuple[str, tuple[int, ...]], Partition] = {}
         """The rules of each action and load, compiled and grouped (:class:`Partition`)."""
