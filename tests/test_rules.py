@@ -1391,3 +1391,40 @@ def test_a_predictor_takes_over_no_rules_that_a_glyph_seen_since_lets_match():
     assert blind is None or blind.reward == 0
     eaten = after.predict(start.cells, start.anchors, (), "right")
     assert eaten.desired and eaten.reward == 1
+
+
+def test_the_collector_is_paused_while_the_agent_decides_and_learns():
+    """Deciding and learning run without the cyclic garbage collector (it made a sixth of a
+    Dynamic-Obstacles run), and leave it as they found it: on after a step where it was on,
+    off where the caller had turned it off."""
+    import gc
+
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+
+    opened = open_target("food-with-cat")
+    agent = new_agent(opened, AgentConfig(), 1)
+    stepper = AgentRun(opened.env, agent, 1)
+    seen = {"deciding": set(), "learning": set()}
+    model, learn = agent.model, agent.hypothesizer.learn
+
+    def modelled(*args):  # what a decision is made on, inside it
+        seen["deciding"].add(gc.isenabled())
+        return model(*args)
+
+    def learned(*args):  # what a step is learned from, inside learning
+        seen["learning"].add(gc.isenabled())
+        return learn(*args)
+
+    agent.model, agent.hypothesizer.learn = modelled, learned
+    assert gc.isenabled()
+    for _ in range(40):
+        stepper.step()
+        assert gc.isenabled()
+    assert seen == {"deciding": {False}, "learning": {False}}
+    gc.disable()
+    try:
+        stepper.step()
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

@@ -9,6 +9,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from nace_cli.agent.caution import Caution, Verdicts
+from nace_cli.agent.collection import paused_collection
 from nace_cli.agent.config import AgentConfig
 from nace_cli.agent.hypothesizer import DIRECTION, Focus, Hypothesizer, Knowledge, StepLearning
 from nace_cli.agent.observer import StepChanges, observe
@@ -172,6 +173,10 @@ class NaceAgent:
 
     def learn(self, observation: Observation) -> StepChanges:
         """Take in the observation that followed the last decision, and learn from it."""
+        with paused_collection():
+            return self._learn(observation)
+
+    def _learn(self, observation: Observation) -> StepChanges:
         action = self.last_decision.action if self.last_decision else None
         was_at = self.belief.agent
         entered = int(self.belief.grid.flat[self.belief.flat(observation.agent)])
@@ -603,6 +608,11 @@ class NaceAgent:
         return decision
 
     def decide(self) -> Decision:
+        """Choose the next action: the first of a plan, or a babble."""
+        with paused_collection():
+            return self._decide()
+
+    def _decide(self) -> Decision:
         predictor, start = self.model()
         kept = self._unchanged_plan(predictor, start)
         if kept is not None:

@@ -15,11 +15,11 @@ a search may stop early once it holds an experiment worth making (``brief``).
 
 from __future__ import annotations
 
-import gc
 from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Optional
 
+from nace_cli.agent.collection import paused_collection
 from nace_cli.agent.predictor import MISSING, Prediction, Predictor
 
 
@@ -92,16 +92,11 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     foreseen losses one other action away (in a world that slips, each is a loss a slip
     could bring about: a step beside an electric fence), into every state it reaches and to
     the gain it finds, and the first such plan of those equally safe."""
-    collecting = gc.isenabled()
-    gc.disable()  # the search makes no cycles, only a great many short-lived tuples
-    try:
+    with paused_collection():  # the search makes no cycles, only a great many tuples
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
                        loss_steps, allows, orders, first, contact, wary, shun_risky, strands,
                        brief if brief is not None and not predictor.can_gain else None,
                        sights)
-    finally:
-        if collecting:
-            gc.enable()
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
