@@ -462,7 +462,6 @@ def test_usable_keeps_the_better_of_two_rules_with_the_same_cause():
     assert list(usable) == [moves]
 
 
-
 def test_usable_numbers_each_rule_by_where_its_cause_first_stands():
     """``Knowledge.places``: for each rule given, the place among all the rules of the first
     rule of its cause let in (what orders them), so that a rule keeps its number while rules
@@ -478,6 +477,7 @@ def test_usable_numbers_each_rule_by_where_its_cause_first_stands():
     knowledge.rules[moves] = Evidence(1, 3)  # below the threshold: the cause is swaps' own
     assert [r for r, _ in knowledge.usable(config, rng, False)] == [walks, swaps]
     assert knowledge.places == [1, 2]
+
 
 def test_after_a_step_that_changed_nothing_rules_are_dropped_by_their_doubt():
     knowledge = Knowledge()
@@ -1326,12 +1326,13 @@ def test_a_predictor_that_takes_over_rules_predicts_as_one_made_afresh(target, m
     from nace_cli.runner import AgentRun
     from nace_cli.targets import new_agent, open_target
 
-    afresh: dict[int, Predictor] = {}
+    afresh: dict[int, Optional[Predictor]] = {}  # by id: every predictor made is entered
     counts = {"taken over": 0, "made again": 0, "buckets taken over": 0, "states": 0}
 
     class Recorded(Predictor):
         def __init__(self, *args, previous=None, **kwargs):
             super().__init__(*args, previous=previous, **kwargs)
+            afresh[id(self)] = None
             if previous is not None:
                 afresh[id(self)] = Predictor(*args, **{**kwargs, "compiled_parts": None})
                 for load, part in self.partitions.items():
