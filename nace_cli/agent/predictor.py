@@ -135,11 +135,8 @@ class AnchorGroup:
         """The entries with what matching reads of each rule at hand, in the same order."""
         self.taken_over = 0
         """How many buckets were taken over from ``earlier``."""
-        self.made: Optional[dict] = None
-        """Each bucket by its anchor, with the rules it was made of and their places, for the
-        group that follows to take over."""
         self.buckets = None if any(entry[3] is not None for entry in self.unpacked) else \
-            self._buckets(earlier.made if earlier is not None else None)
+            self._buckets(earlier.buckets if earlier is not None else None)
         """The entries by the cell they predict, for :func:`_score_around` (None where some
         rule holds at one place only: then every entry is screened as it comes). Each bucket
         is ``(anchor, relative, plain, by_own, screened)``: the rules to match where the
@@ -149,10 +146,10 @@ class AnchorGroup:
         :attr:`unpacked` of the first of them; and every entry, in its place, screened one
         by one where the agent stands on the cell (``screened``: their places, and they).
         Then what reads, from :attr:`window`, the cells around the anchor that they read
-        (``footprint``), and what was found for each value of those cells (``known``), since
-        nothing else decides it."""
+        (``footprint``), what was found for each value of those cells (``known``), since
+        nothing else decides it, and those cells as offsets from the anchor."""
 
-    def _buckets(self, earlier: Optional[dict]) -> tuple:
+    def _buckets(self, earlier: Optional[tuple]) -> tuple:
         by_anchor: dict[int, list[tuple[int, tuple]]] = {}
         for index, entry in enumerate(self.unpacked):
             by_anchor.setdefault(entry[0], []).append((index, entry))
@@ -165,14 +162,12 @@ class AnchorGroup:
                                  reverse=True)))
 
         buckets = []
-        self.made = {}
+        before = {bucket[0]: bucket for bucket in earlier} if earlier else {}
         for anchor, indexed in by_anchor.items():
-            rules = tuple((index, entry[2]) for index, entry in indexed)
-            old = earlier.get(anchor) if earlier is not None else None
-            if old is not None and len(old[0]) == len(rules) and all(
-                    index == was and compiled is had
-                    for (index, compiled), (was, had) in zip(rules, old[0])):
-                bucket = old[1]  # the same rules in the same places: the same choices
+            old = before.get(anchor)
+            if old is not None and old[4][0] == tuple(index for index, _ in indexed) and all(
+                    entry[2] is had[2] for (_, entry), had in zip(indexed, old[4][1])):
+                bucket = old  # the same rules in the same places: the same choices
                 self.taken_over += 1
             else:
                 plain = [(index, entry) for index, entry in indexed if entry[4] is None]
@@ -183,15 +178,14 @@ class AnchorGroup:
                 bucket = (anchor, -anchor, ranked(plain), by_own,
                           (tuple(index for index, _ in indexed),
                            tuple(entry for _, entry in indexed)),
-                          tuple(sorted(read | {-anchor})), {})
-            self.made[anchor] = (rules, bucket)
+                          None, {}, tuple(sorted(read | {-anchor})))
             buckets.append(bucket)
-        low = min(bucket[5][0] for bucket in buckets)
-        self.window = (low, max(bucket[5][-1] for bucket in buckets) + 1)
+        low = min(bucket[7][0] for bucket in buckets)
+        self.window = (low, max(bucket[7][-1] for bucket in buckets) + 1)
         """The cells around an anchor that some bucket reads, as a slice ``[a:b]``."""
-        # the cells a bucket reads, as offsets, become what reads them from the window
-        return tuple(bucket[:5] + (itemgetter(*[offset - low for offset in bucket[5]]),
-                                   bucket[6]) for bucket in buckets)
+        # what reads a bucket's cells from the window (the window may have grown since)
+        return tuple(bucket[:5] + (itemgetter(*[offset - low for offset in bucket[7]]),
+                                   bucket[6], bucket[7]) for bucket in buckets)
 
 
 def _split(flat: int, width: int) -> tuple[int, int]:
