@@ -593,3 +593,62 @@ def test_where_nothing_moves_a_move_that_turns_always_steps():
         cells.append([(world.step(action).agent, world.steps) for action in actions])
     assert cells[0] == cells[1]
     assert len({cell for cell, _ in cells[0]}) > 3
+
+
+@pytest.mark.parametrize("env_id, carries", [
+    ("MiniGrid-LavaGapS7-v0", False), ("MiniGrid-KeyCorridorS3R1-v0", True),
+    ("MiniGrid-MultiRoom-N2-S4-v0", False), ("MiniGrid-UnlockPickup-v0", True),
+    ("MiniGrid-FourRooms-v0", False), ("MiniGrid-Dynamic-Obstacles-6x6-v0", False),
+    ("MiniGrid-ObstructedMaze-1Dlhb-v0", True)])
+def test_the_view_worked_out_from_the_grid_is_minigrids_own(env_id, carries):
+    """The adapter's own view (walls and closed doors hiding what lies behind them, the
+    object carried in the agent's place, the world's edge seen as wall) is MiniGrid's
+    observation image, place by place, after every MiniGrid action of random episodes that
+    pick up, drop and open things."""
+    import numpy as np
+    from minigrid.minigrid_env import MiniGridEnv
+
+    from nace_cli.adapters.minigrid import view_of
+
+    world = MiniGridWorld(env_id)
+    assert world.own_view
+    core, rng = world.core, np.random.default_rng(5)
+    hidden = carrying = 0
+    for episode in range(3):
+        world.reset(episode)
+        for _ in range(150):
+            image = MiniGridEnv.gen_obs(core)["image"]
+            size = image.shape[0]
+            theirs = [tuple(cell) for cell in image.reshape(size * size, -1).tolist()]
+            ours = view_of(core, world._outside)
+            assert ours == theirs, (env_id, episode, core.agent_pos, core.agent_dir)
+            hidden += sum(1 for cell in ours if cell[0] == 0)
+            carrying += core.carrying is not None
+            _, _, terminated, truncated, _ = world.env.step(int(rng.integers(world.offered)))
+            if terminated or truncated:
+                world.reset(episode + 10)
+    # the episodes held things where there are any, and saw hidden places wherever MiniGrid
+    # hides any (not Dynamic-Obstacles, which sees through walls)
+    assert (carrying > 0) == carries
+    assert (hidden > 0) == (not core.see_through_walls)
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-KeyCorridorS3R1-v0", "MiniGrid-LavaGapS7-v0"])
+def test_an_environment_seen_through_minigrids_own_images_gives_the_same_observations(env_id):
+    """Where an environment makes its view its own way, the adapter reads MiniGrid's
+    observation images instead: both ways give the same observations, step by step."""
+    import numpy as np
+
+    own, images = MiniGridWorld(env_id), MiniGridWorld(env_id)
+    del images.core.gen_obs  # MiniGrid's own, making an image after every action
+    images.own_view = False
+    rng = np.random.default_rng(3)
+    for episode in range(4):
+        assert own.reset(episode) == images.reset(episode)
+        for _ in range(60):
+            action = own.actions[int(rng.integers(len(own.actions)))]
+            ours, theirs = own.step(action), images.step(action)
+            assert ours == theirs
+            if ours.episode_end:
+                break
+    assert own.core.gen_obs()["image"] is None and images.core.gen_obs()["image"] is not None

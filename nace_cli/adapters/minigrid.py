@@ -160,6 +160,74 @@ def _modules():
     return gymnasium, MiniGridEnv
 
 
+def _wall() -> Any:
+    from minigrid.core.world_object import Wall
+    return Wall()
+
+
+_PLACES: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
+
+
+def view_places(size: int, heading: int) -> tuple[tuple[int, int], ...]:
+    """Where each place of a ``size`` x ``size`` egocentric view lies on the map, as
+    ``(drow, dcol)`` from the agent facing ``heading``, indexed ``[i * size + j]``: ``i``
+    across the view left to right as the agent faces, ``j`` from the far row (0) to the
+    agent's own (``size - 1``), whose middle place is the agent's."""
+    places = _PLACES.get((size, heading))
+    if places is None:
+        forward_row, forward_col = STEP[heading]
+        right_row, right_col = forward_col, -forward_row  # a quarter turn clockwise
+        places = _PLACES[(size, heading)] = tuple(
+            (forward_row * (size - 1 - j) + right_row * (i - size // 2),
+             forward_col * (size - 1 - j) + right_col * (i - size // 2))
+            for i in range(size) for j in range(size))
+    return places
+
+
+def view_of(core: Any, outside: Any) -> list[tuple[int, int, int]]:
+    """What MiniGrid's own observation image holds, worked out from the grid directly: the
+    encoded cell ``(type, colour, state)`` of every place of the egocentric view, indexed as
+    :func:`view_places`, ``(0, 0, 0)`` where the view is hidden.
+
+    It is the same view as ``core.gen_obs()["image"]`` (a test compares the two after every
+    action of many episodes) at a fraction of the cost: MiniGrid copies the view out of the
+    grid into a new grid and rotates that one up to four times, object by object. ``outside``
+    stands for a place beyond the grid's edge, which MiniGrid sees as a wall."""
+    size = int(core.agent_view_size)
+    col, row = int(core.agent_pos[0]), int(core.agent_pos[1])
+    grid = core.grid
+    width, height, things = grid.width, grid.height, grid.grid  # things[y * width + x]
+    objects = [things[(row + drow) * width + col + dcol]
+               if 0 <= row + drow < height and 0 <= col + dcol < width else outside
+               for drow, dcol in view_places(size, int(core.agent_dir))]
+    own = (size // 2) * size + size - 1  # the agent's place
+    if core.see_through_walls:
+        seen = [True] * (size * size)
+    else:
+        # sight spreads row by row away from the agent, first rightwards and then leftwards
+        # along the row, from each seen place that does not block it to its neighbour along
+        # the row and to the two places ahead of the pair
+        seen = [False] * (size * size)
+        seen[own] = True
+        sweeps = [(i, size) for i in range(size - 1)] + \
+            [(i, -size) for i in range(size - 1, 0, -1)]
+        for j in range(size - 1, -1, -1):
+            for i, step in sweeps:
+                place = i * size + j
+                thing = objects[place]
+                if not seen[place] or (thing is not None and not thing.see_behind()):
+                    continue
+                seen[place + step] = True
+                if j > 0:
+                    seen[place + step - 1] = True
+                    seen[place - 1] = True
+    held = core.carrying
+    objects[own] = held if held else None  # the agent sees what it carries in its own place
+    empty, hidden = (EMPTY, 0, 0), (UNSEEN, 0, 0)
+    return [(empty if thing is None else thing.encode()) if visible else hidden
+            for thing, visible in zip(objects, seen)]
+
+
 def environment_ids() -> list[str]:
     """The registered MiniGrid environment ids."""
     gymnasium, _ = _modules()
@@ -188,6 +256,18 @@ class MiniGridWorld:
         self.core = self.env.unwrapped  # wrappers no longer pass attributes through
         if not isinstance(self.core, minigrid_env):
             raise TargetError(f"'{env_id}' is not a MiniGrid grid world")
+        kind = type(self.core)
+        self.own_view = kind.gen_obs is minigrid_env.gen_obs and \
+            kind.gen_obs_grid is minigrid_env.gen_obs_grid
+        """Whether the agent's view is worked out here (:func:`view_of`) when it is needed, not
+        by MiniGrid after every one of its actions (most are turns whose view nobody reads):
+        wherever the environment keeps MiniGrid's own way of making it. Its observations are
+        then left empty."""
+        if self.own_view:
+            core = self.core
+            self.core.gen_obs = lambda: {"image": None, "direction": core.agent_dir,
+                                         "mission": core.mission}
+        self._outside = _wall()
         self.env_id = env_id
         self.slippery = float(slippery or 0.0)
         self.rng = np.random.default_rng(0)
@@ -223,6 +303,9 @@ class MiniGridWorld:
         """MiniGrid timesteps in this episode."""
         self.done = True
         self._image: Any = None
+        """MiniGrid's last observation image, where the view is not :attr:`own_view`."""
+        self._view: Optional[list[tuple[int, int, int]]] = None
+        """The present view, encoded as :func:`view_of` gives it; None until it is needed."""
 
     def _chosen_mode(self, mode: str) -> str:
         if mode not in ACTION_MODES:
@@ -251,7 +334,7 @@ class MiniGridWorld:
                 observed, _ = self.env.reset(seed=int(seed))
             else:
                 observed, _ = self.env.reset()
-        self._image = observed["image"]
+        self._image, self._view = observed["image"], None
         self.score = 0
         self.steps = 0
         self.done = False
@@ -263,6 +346,10 @@ class MiniGridWorld:
             raise RuntimeError("the episode has ended; call reset() first")
         if action not in self.actions:
             raise ValueError(f"action {action!r} is not one of {self.actions}")
+        with quiet():
+            return self._step(action)
+
+    def _step(self, action: str) -> Observation:
         if self.slippery and self.rng.random() < self.slippery:
             action = self.actions[int(self.rng.integers(len(self.actions)))]
         verb, _, move = action.rpartition("-")
@@ -272,9 +359,8 @@ class MiniGridWorld:
 
         def act(minigrid_action: int) -> None:
             nonlocal payoff, timesteps, terminated, truncated
-            with quiet():
-                observed, reward, terminated, truncated, _ = self.env.step(minigrid_action)
-            self._image = observed["image"]
+            observed, reward, terminated, truncated, _ = self.env.step(minigrid_action)
+            self._image, self._view = observed["image"], None
             payoff += float(reward)
             timesteps += 1
 
@@ -340,7 +426,8 @@ class MiniGridWorld:
     def look(self) -> Observation:
         """What the agent sees of MiniGrid's present state, without acting (for a state that
         was set from outside, as tests do)."""
-        self._image = self.core.gen_obs()["image"]
+        self._image = None if self.own_view else self.core.gen_obs()["image"]
+        self._view = None
         return self._observe(False, 0, 0.0, (), 0)
 
     # --- inside ---
@@ -372,11 +459,21 @@ class MiniGridWorld:
     def _carrying(self) -> int:
         return carried_code(self._held())
 
+    def _encoded(self) -> list[tuple[int, int, int]]:
+        """The present view, encoded (:func:`view_of`)."""
+        if self._view is None:
+            if self.own_view:
+                self._view = view_of(self.core, self._outside)
+            else:
+                size = self._image.shape[0]
+                self._view = [(kind, colour, state) for kind, colour, state, *_ in
+                              self._image.reshape(size * size, -1).tolist()]
+        return self._view
+
     def _ahead(self) -> tuple[int, int, int]:
         """The encoded cell right in front of the agent, as its own view shows it."""
-        size = self._image.shape[0]
-        kind, colour, state = self._image[size // 2, size - 2]
-        return int(kind), int(colour), int(state)
+        size = int(self.core.agent_view_size)
+        return self._encoded()[(size // 2) * size + size - 2]
 
     def _under_agent(self) -> int:
         x, y = self.core.agent_pos
@@ -386,24 +483,15 @@ class MiniGridWorld:
     def view_cells(self) -> dict[tuple[int, int], str]:
         """What the agent sees now: map cell ``(row, col)`` to glyph, for every cell of the
         egocentric view inside the grid and not hidden; the agent's own cell is ``@``."""
-        image = self._image
-        size = image.shape[0]
         row, col = self.agent_cell()
-        forward = STEP[int(self.core.agent_dir)]
-        rightward = (forward[1], -forward[0])  # a quarter turn clockwise of forward
         height, width = self.spec.map_shape
-        encoded = image.reshape(size * size, -1).tolist()  # [i * size + j]: (type, colour, state)
         cells = {}
-        for i in range(size):          # across the view, left to right as the agent faces
-            side = i - size // 2
-            for j in range(size):      # from the far row (0) to the agent's row (size - 1)
-                ahead = size - 1 - j
-                r = row + forward[0] * ahead + rightward[0] * side
-                c = col + forward[1] * ahead + rightward[1] * side
-                if not (0 <= r < height and 0 <= c < width):
-                    continue
-                kind, colour, state = encoded[i * size + j][:3]
-                glyph = _glyph_known(kind, colour, state)
+        for (drow, dcol), encoded in zip(view_places(int(self.core.agent_view_size),
+                                                     int(self.core.agent_dir)),
+                                         self._encoded()):
+            r, c = row + drow, col + dcol
+            if 0 <= r < height and 0 <= c < width:
+                glyph = _glyph_known(*encoded)
                 if glyph != HIDDEN:
                     cells[(r, c)] = glyph
         cells[(row, col)] = AGENT_GLYPH
