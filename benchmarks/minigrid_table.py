@@ -77,7 +77,7 @@ def optimal_rewards(env_ids: list[str], seeds: list[int], jobs: int) -> dict[str
 
 def action_mode(env_id: str, actions: Optional[str]) -> str:
     from nace_cli.adapters.minigrid import MiniGridWorld
-    return MiniGridWorld(env_id, actions=actions).action_mode
+    return MiniGridWorld(env_id, actions=actions).mode_name()
 
 
 def main(argv: list[str]) -> None:

@@ -121,7 +121,8 @@ ACTIONS = typer.Option(
     help="MiniGrid targets: the action mode. moves (four moves that pick up and open doors "
          "where that can matter), moves+drop (and drop-DIRECTION), explicit (moves only "
          "move; pickup-, drop- and toggle-DIRECTION), auto (default: moves+drop where the "
-         "layout holds more than one object that can be carried, else moves).")
+         "layout holds more than one object that can be carried, else moves); any of them "
+         "+stay adds stay, a quarter turn where the agent stands.")
 
 
 def _switch(name: str, help: str) -> tuple[object, object]:

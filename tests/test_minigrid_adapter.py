@@ -652,3 +652,20 @@ def test_an_environment_seen_through_minigrids_own_images_gives_the_same_observa
             if ours.episode_end:
                 break
     assert own.core.gen_obs()["image"] is None and images.core.gen_obs()["image"] is not None
+
+
+def test_stay_turns_the_agent_where_it_stands_in_one_timestep():
+    """``+stay`` adds an action that moves nothing: a quarter turn clockwise, one MiniGrid
+    timestep, after which the agent stands where it stood and sees what the turn shows."""
+    plain = MiniGridWorld("MiniGrid-Empty-8x8-v0")
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0", actions="moves+stay")
+    assert "stay" not in plain.actions and world.actions == plain.actions + ("stay",)
+    assert world.mode_name() == "moves+stay" and plain.mode_name() == "moves"
+    before = world.reset(1)
+    heading = int(world.core.agent_dir)
+    after = world.step("stay")
+    assert after.agent == before.agent and after.timesteps == 1 and after.reward == 0
+    assert int(world.core.agent_dir) == (heading + 1) % 4
+    assert after.window != before.window  # the view turned with the agent
+    with pytest.raises(TargetError, match="moves"):
+        MiniGridWorld("MiniGrid-Dynamic-Obstacles-6x6-v0", actions="explicit+stay")

@@ -47,7 +47,10 @@ VERBS = {"moves": (), "moves+drop": ("drop",), "explicit": ("pickup", "drop", "t
 """The action modes, by the verbs each adds to the moves: ``VERB-left`` turns to face left
 and then does that MiniGrid action. In ``moves`` and ``moves+drop`` a move picks up and
 toggles where that can matter (the adapter decides); in ``explicit`` a move only moves."""
-ACTION_MODES = ("auto", *VERBS)
+STAY = "stay"
+"""The action that moves nothing: a quarter turn clockwise where the agent stands, one
+MiniGrid timestep. A mode ending in ``+stay`` adds it to its actions."""
+ACTION_MODES = ("auto", *VERBS, *(f"{mode}+{STAY}" for mode in ("auto", *VERBS)))
 """``auto`` is ``moves+drop`` where the first layout holds more than one object that can be
 carried (putting one down can then matter), else ``moves``."""
 HEADING = {"right": 0, "down": 1, "left": 2, "up": 3}
@@ -274,7 +277,10 @@ class MiniGridWorld:
         self.offered = int(getattr(self.env.action_space, "n", TOGGLE + 1))
         """How many of MiniGrid's actions the environment takes: some take only the turns and
         forward (Dynamic-Obstacles), and MiniGrid does any other as a left turn."""
-        self.action_mode = self._chosen_mode(actions or "auto")
+        mode = actions or "auto"
+        self.stays = mode.endswith("+" + STAY) and mode in ACTION_MODES
+        """Whether the agent has :data:`STAY` beside its moves."""
+        self.action_mode = self._chosen_mode(mode[:-len(STAY) - 1] if self.stays else mode)
         """The action mode in use: one of :data:`VERBS` (``auto`` resolved)."""
         self.implicit = self.action_mode != "explicit"
         """Whether a move picks up and toggles where that can matter."""
@@ -290,7 +296,7 @@ class MiniGridWorld:
         self._shown: set[tuple[int, int]] = set()
         """The map cells shown to the agent since the episode began."""
         self.actions = ACTIONS + tuple(f"{verb}-{move}" for verb in VERBS[self.action_mode]
-                                       for move in ACTIONS)
+                                       for move in ACTIONS) + ((STAY,) if self.stays else ())
         self.spec = EnvSpec(
             name=env_id, actions=self.actions, value_names=("score", "carrying"),
             map_shape=(int(self.core.height), int(self.core.width)),
@@ -306,6 +312,10 @@ class MiniGridWorld:
         """MiniGrid's last observation image, where the view is not :attr:`own_view`."""
         self._view: Optional[list[tuple[int, int, int]]] = None
         """The present view, encoded as :func:`view_of` gives it; None until it is needed."""
+
+    def mode_name(self) -> str:
+        """The action mode in use, ``auto`` resolved, as ``--actions`` would name it."""
+        return self.action_mode + (f"+{STAY}" if self.stays else "")
 
     def _chosen_mode(self, mode: str) -> str:
         if mode not in ACTION_MODES:
@@ -364,17 +374,21 @@ class MiniGridWorld:
             payoff += float(reward)
             timesteps += 1
 
-        quarter_turns = (HEADING[move] - int(core.agent_dir)) % 4  # clockwise
-        turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
-        into = self._cell_toward(move) if turns and self.fresh_steps and not verb else None
-        unseen = bool(turns) and self.unseen_steps and not verb and \
-            self._toward(move) not in self._shown
+        if move == STAY:
+            turns, into, unseen = [TURN_RIGHT], None, False
+        else:
+            quarter_turns = (HEADING[move] - int(core.agent_dir)) % 4  # clockwise
+            turns = [TURN_LEFT] if quarter_turns == 3 else [TURN_RIGHT] * quarter_turns
+            into = self._cell_toward(move) if turns and self.fresh_steps and not verb else None
+            unseen = bool(turns) and self.unseen_steps and not verb and \
+                self._toward(move) not in self._shown
         for turn in turns:
             act(turn)
             if terminated or truncated:
                 break
-        stale = into is not None and self._cell_toward(move) != into
-        if stale:
+        stale = move == STAY  # the turn was all of it
+        if into is not None and self._cell_toward(move) != into:
+            stale = True
             events.append("the way changed while turning")
         elif unseen:
             stale = True
