@@ -157,6 +157,9 @@ _OPTIONS: dict[str, object] = {
     "brief_curiosity": (
         "Where no rule foresees a gain, stop a search at --curious-states states once it has "
         "an experiment worth making."),
+    "brief_exploring": (
+        "Where the last search reached every state and found nothing but places to explore, "
+        "and nothing has changed since, stop at the first place as stale as any can be."),
     "curious_states": (int, typer.Option(
         AgentConfig.curious_states, min=1,
         help="With --brief-curiosity: the states a search with nothing to gain stops at.")),

@@ -573,6 +573,22 @@ def test_a_plan_whose_premises_hold_is_followed_without_searching_and_changes_no
             assert after.plan == before.plan[1:]
 
 
+def test_exploring_stops_at_a_place_none_could_displace_where_nothing_else_is_there():
+    """On food, once the food is eaten, the agent explores: it goes to the place seen longest
+    ago, and searches again when that place comes into view. Where the search before found
+    nothing but places to explore and nothing has changed since, the search stops at the
+    first place as stale as any can be: the same plans, for a fraction of the states."""
+    brief = _decisions("food", 1, 300, AgentConfig())
+    whole = _decisions("food", 1, 300, AgentConfig(brief_exploring=False))
+    assert [d.action for d in brief] == [d.action for d in whole]
+    assert [d.plan for d in brief] == [d.plan for d in whole]
+    exploring = [(b.states, w.states) for b, w in zip(brief, whole)
+                 if w.behaviour == "EXPLORE" and w.states > 0]
+    assert len(exploring) >= 50
+    assert sum(b for b, _ in exploring) * 3 < sum(w for _, w in exploring)
+    assert all(b <= w for b, w in exploring)
+
+
 # --- learning from no change ---------------------------------------------------------------
 
 

@@ -112,6 +112,9 @@ class NaceAgent:
         """With ``deep_searches``: the rules and step of the last deeper search that found
         nothing."""
         self._planned_with: Optional[tuple] = None
+        self._searched_out = False
+        """Whether the last search went through every state it could reach (it was not cut
+        short) and found nothing worth following: ``brief_exploring``'s premise."""
         """The signature of the predictor the last search was made with."""
         self._steps = 0
         self._gained = 0
@@ -619,7 +622,11 @@ class NaceAgent:
             behaviour, plan = kept
             states = 0
         else:
-            behaviour, plan, states = self._search(predictor, start, self._age_function())
+            ages = self._ages()
+            stalest = max(ages) if self.config.brief_exploring and self._searched_out and \
+                self._premises_hold(predictor, same_ranks=True) else None
+            behaviour, plan, states = self._search(predictor, start, self._age_function(ages),
+                                                   stalest)
             self._planned_with = predictor.signature
         if plan is None:
             action = self._babble(predictor, start)
@@ -671,14 +678,21 @@ class NaceAgent:
                     backing = evidence.expectation
         return backing
 
-    def _age_function(self) -> Callable[[Prediction], int]:
-        """How long ago the agent's cell in a predicted state was seen: what exploring seeks."""
-        agent_code = self.codebook.codes.get(self.focus.value or "", -1)
+    def _ages(self) -> list[int]:
+        """How long ago each cell of the padded map was seen, flat (``now + 1`` where never;
+        with ``stale_after_gain``, ``now`` where not since the last gain)."""
         last_seen = np.full(self.belief.grid.shape, -1, dtype=np.int64)
         last_seen[PAD:-PAD, PAD:-PAD] = self.belief.last_seen
         now = self.belief.time
         stale_before = self._last_gain if self.config.stale_after_gain else -1
-        ages = np.where(last_seen < stale_before, now, now - last_seen).ravel().tolist()
+        return np.where(last_seen < stale_before, now, now - last_seen).ravel().tolist()
+
+    def _age_function(self, ages: Optional[list[int]] = None) -> Callable[[Prediction], int]:
+        """How long ago the agent's cell in a predicted state was seen: what exploring seeks
+        (``ages``: :meth:`_ages`, where already worked out)."""
+        agent_code = self.codebook.codes.get(self.focus.value or "", -1)
+        if ages is None:
+            ages = self._ages()
 
         def age(state: Prediction) -> int:
             cells = state.cells
@@ -734,16 +748,21 @@ class NaceAgent:
             step.values_after == step.values_before and \
             np.array_equal(self._expected_grid, self.belief.grid)
 
-    def _search(self, predictor: Predictor, start: Prediction,
-                age: Callable[[Prediction], int]) -> tuple[str, Optional[Plan], int]:
-        """Search for a plan, and choose among what it found."""
+    def _search(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
+                stalest: Optional[int] = None) -> tuple[str, Optional[Plan], int]:
+        """Search for a plan, and choose among what it found; ``stalest``: with
+        ``brief_exploring``, the greatest age a place to explore can have, where nothing has
+        changed since a search that found nothing worth following (a search without caution
+        would then find nothing again either, and is not made)."""
         config = self.config
         caution = self.caution(predictor)
         orders = self._cheapest_first() if config.cheap_ties else None
         self._worth = self._sight_worth() if config.curious_sights else None
-        found = self._plans(predictor, start, age, caution, orders)
+        found = self._plans(predictor, start, age, caution, orders, stalest=stalest)
+        whole = not found.cut
         if caution is not None and caution.refused and not self._worth_following(found) and (
-                config.bold_in_moving_worlds or not (found.cut and predictor.world_moves)):
+                config.bold_in_moving_worlds or not (found.cut and predictor.world_moves)) \
+                and stalest is None:
             # no experiment is left that can be undone: one that cannot is better than none
             # (a box is placed on its target only by a push nothing can take back)
             bold = self._plans(predictor, start, age, None, orders)
@@ -753,6 +772,7 @@ class NaceAgent:
                 not self._worth_following(found) or
                 (found.stranding and config.deep_past_strands)):
             found = self._deeper(found, predictor, start, age, caution, orders)
+        self._searched_out = whole and not self._worth_following(found)
         behaviour, plan = self._choose(found, predictor)
         if behaviour == "CURIOUS":
             behaviour, plan = self._keep_course(behaviour, plan, predictor, start)
@@ -765,9 +785,11 @@ class NaceAgent:
 
     def _plans(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
                caution: Optional[Caution], orders: Optional[dict],
-               scale: int = 1, bold: bool = False) -> SearchResult:
+               scale: int = 1, bold: bool = False,
+               stalest: Optional[int] = None) -> SearchResult:
         """One search from ``start``, with ``caution``'s checks where given and ``scale``
-        times the budget; ``bold``: every check but whether a gain strands another object."""
+        times the budget; ``bold``: every check but whether a gain strands another object;
+        ``stalest``: see :func:`search`."""
         config = self.config
         return search(predictor, start, self.spec.actions, age, config.horizon,
                       config.queue_bound * scale, config.max_states * scale, self.loss_steps(),
@@ -781,7 +803,7 @@ class NaceAgent:
                       (config.curious_states, config.curiosity_ceiling)
                       if config.brief_curiosity else None,
                       (config.sight_window, config.sight_margin, self._worth)
-                      if self._worth is not None else None)
+                      if self._worth is not None else None, stalest)
 
     def _worth_following(self, found: SearchResult) -> bool:
         """Whether a search found a gain, or something worth finding out."""

@@ -53,6 +53,13 @@ class AgentConfig:
     several objects that costs most of the run's time."""
     curious_states: int = 1000
     """See ``brief_curiosity``."""
+    brief_exploring: bool = True
+    """Where the last search went through every state it could reach and found nothing
+    worth following (no gain, no experiment), and nothing it rested on has changed since
+    (the same rules in the same order of expectation, the world exactly as foreseen), the
+    search stops at the first place to explore that is as stale as any place can be: the
+    whole search would take the same place, and would only find again that there is nothing
+    else. (Exploring plans end where the place they go to comes into view.)"""
     deep_factor: int = 8
     """See ``deep_searches``."""
     deep_wait: int = 20
@@ -353,6 +360,7 @@ PAPER_SETTINGS = {
     "deep_past_strands": False,
     "deep_only_for_gains": False,
     "brief_curiosity": False,
+    "brief_exploring": False,
     "sights_unstick": False,
     "curious_sights": False,
     "safe_babble": False,

@@ -61,7 +61,7 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            brief: Optional[tuple[int, float]] = None,
            sights: Optional[tuple[int, float, Callable[[Prediction, Prediction,
                                                        tuple[str, ...]], Optional[float]]]]
-           = None) -> SearchResult:
+           = None, stalest: Optional[int] = None) -> SearchResult:
     """Breadth-first search from ``start`` (a certain 'prediction' of the present).
 
     ``loss_steps`` above 0 is what one point of certain loss is worth in steps; see
@@ -87,6 +87,9 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     first's, takes its place (ties: the first found), ``state`` being the one its last step
     is made from; a plan worth None is not compared, and where the first is worth None, or
     risky (``contact``), it stays.
+    ``stalest``, where given, is the greatest ``age`` any state can have: the search stops at
+    the first state that has it, which no later one could displace as the place to explore
+    (only where the caller knows there is nothing else to find).
 
     ``wary``: of plans equally short, the search keeps the one that passes the fewest
     foreseen losses one other action away (in a world that slips, each is a loss a slip
@@ -96,12 +99,12 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
                        loss_steps, allows, orders, first, contact, wary, shun_risky, strands,
                        brief if brief is not None and not predictor.can_gain else None,
-                       sights)
+                       sights, stalest)
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
             allows, orders, first, contact, wary, shun_risky, strands, brief,
-            sights) -> SearchResult:
+            sights, stalest) -> SearchResult:
     result = SearchResult()
     stranding: Optional[Plan] = None  # with ``strands``: the first gain that strands another
     checks = 0  # gains ``strands`` has been asked of
@@ -126,7 +129,8 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     waiting: dict[tuple, list] = {start.key: [0, 0.0, ()]}
     achieve_risk = 0.0
     limit = max_states  # with ``brief``: fewer, once an experiment worth making is found
-    while queue and len(seen) < limit:
+    settled = False  # with ``stalest``: a place to explore that none can displace was found
+    while queue and len(seen) < limit and not settled:
         state, path = popleft()
         risk = 0.0
         if wary:
@@ -223,13 +227,16 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
                 result.explore = Plan(plan_actions, predicted, gained)
                 explore_score = gained
                 explore_key = key
+                if stalest is not None and gained >= stalest and not wary:
+                    settled = True
+                    break
             if len(queue) < queue_bound:
                 push((predicted, plan_actions))
                 if wary:
                     waiting[key] = [len(plan_actions), risk, plan_actions]
             else:
                 result.cut = True
-    result.cut = result.cut or bool(queue)
+    result.cut = result.cut or (bool(queue) and not settled)
     if result.achieve is None and stranding is not None:
         result.achieve = stranding  # no other gain found
         result.stranding = True
