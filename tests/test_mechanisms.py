@@ -589,6 +589,16 @@ def test_exploring_stops_at_a_place_none_could_displace_where_nothing_else_is_th
     assert all(b <= w for b, w in exploring)
 
 
+def test_exploring_is_not_cut_short_where_the_world_moves_by_itself():
+    """On pong the ball rolls by itself: a search one step later reaches one step further
+    into its way, and can find a catch the last search could not, so exploring searches go
+    on to the end there. Without that condition, seed 1 departs at step 227."""
+    brief = _decisions("pong", 1, 300, AgentConfig())
+    whole = _decisions("pong", 1, 300, AgentConfig(brief_exploring=False))
+    assert [d.action for d in brief] == [d.action for d in whole]
+    assert [d.states for d in brief] == [d.states for d in whole]
+
+
 # --- learning from no change ---------------------------------------------------------------
 
 

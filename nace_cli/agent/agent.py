@@ -115,6 +115,10 @@ class NaceAgent:
         self._searched_out = False
         """Whether the last search went through every state it could reach (it was not cut
         short) and found nothing worth following: ``brief_exploring``'s premise."""
+        self._reached: Optional[frozenset[int]] = None
+        """The cells (padded, flat) the agent stood in in the states of the last search that
+        went through every state it could reach: while nothing changes, no state reached
+        from here stands it anywhere else."""
         """The signature of the predictor the last search was made with."""
         self._steps = 0
         self._gained = 0
@@ -622,11 +626,14 @@ class NaceAgent:
             behaviour, plan = kept
             states = 0
         else:
-            ages = self._ages()
-            stalest = max(ages) if self.config.brief_exploring and self._searched_out and \
-                self._premises_hold(predictor, same_ranks=True) else None
-            behaviour, plan, states = self._search(predictor, start, self._age_function(ages),
-                                                   stalest)
+            ages, reached = self._ages(), set()
+            stalest = None
+            if self.config.brief_exploring and self._searched_out and \
+                    not predictor.world_moves and self._premises_hold(predictor, same_ranks=True):
+                stalest = max(ages) if self._reached is None else \
+                    max((ages[cell] for cell in self._reached), default=0)
+            behaviour, plan, states = self._search(
+                predictor, start, self._age_function(ages, reached), stalest, reached)
             self._planned_with = predictor.signature
         if plan is None:
             action = self._babble(predictor, start)
@@ -687,19 +694,25 @@ class NaceAgent:
         stale_before = self._last_gain if self.config.stale_after_gain else -1
         return np.where(last_seen < stale_before, now, now - last_seen).ravel().tolist()
 
-    def _age_function(self, ages: Optional[list[int]] = None) -> Callable[[Prediction], int]:
+    def _age_function(self, ages: Optional[list[int]] = None,
+                      reached: Optional[set[int]] = None) -> Callable[[Prediction], int]:
         """How long ago the agent's cell in a predicted state was seen: what exploring seeks
-        (``ages``: :meth:`_ages`, where already worked out)."""
+        (``ages``: :meth:`_ages`, where already worked out). The cells the agent stands in in
+        the states it is asked of go into ``reached``, where given."""
         agent_code = self.codebook.codes.get(self.focus.value or "", -1)
         if ages is None:
             ages = self._ages()
+        if reached is None:
+            reached = set()
 
         def age(state: Prediction) -> int:
             cells = state.cells
             oldest = 0
             for a in state.anchors:
-                if cells[a] == agent_code and ages[a] > oldest:
-                    oldest = ages[a]
+                if cells[a] == agent_code:
+                    reached.add(a)
+                    if ages[a] > oldest:
+                        oldest = ages[a]
             return oldest
         return age
 
@@ -749,17 +762,23 @@ class NaceAgent:
             np.array_equal(self._expected_grid, self.belief.grid)
 
     def _search(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
-                stalest: Optional[int] = None) -> tuple[str, Optional[Plan], int]:
+                stalest: Optional[int] = None, reached: Optional[set[int]] = None
+                ) -> tuple[str, Optional[Plan], int]:
         """Search for a plan, and choose among what it found; ``stalest``: with
         ``brief_exploring``, the greatest age a place to explore can have, where nothing has
         changed since a search that found nothing worth following (a search without caution
-        would then find nothing again either, and is not made)."""
+        would then find nothing again either, and is not made); ``reached``: the set ``age``
+        puts the agent's cells into."""
         config = self.config
         caution = self.caution(predictor)
         orders = self._cheapest_first() if config.cheap_ties else None
         self._worth = self._sight_worth() if config.curious_sights else None
         found = self._plans(predictor, start, age, caution, orders, stalest=stalest)
         whole = not found.cut
+        if not whole:
+            self._reached = None
+        elif not found.settled and reached is not None:
+            self._reached = frozenset(reached)
         if caution is not None and caution.refused and not self._worth_following(found) and (
                 config.bold_in_moving_worlds or not (found.cut and predictor.world_moves)) \
                 and stalest is None:

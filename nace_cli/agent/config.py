@@ -55,11 +55,14 @@ class AgentConfig:
     """See ``brief_curiosity``."""
     brief_exploring: bool = True
     """Where the last search went through every state it could reach and found nothing
-    worth following (no gain, no experiment), and nothing it rested on has changed since
-    (the same rules in the same order of expectation, the world exactly as foreseen), the
-    search stops at the first place to explore that is as stale as any place can be: the
-    whole search would take the same place, and would only find again that there is nothing
-    else. (Exploring plans end where the place they go to comes into view.)"""
+    worth following (no gain, no experiment), nothing it rested on has changed since (the
+    same rules in the same order of expectation, the world exactly as foreseen), and no rule
+    foresees the world change by itself, the search stops at the first place to explore as
+    stale as any the last whole search reached: the whole search would take the same place,
+    and would only find again that there is nothing else. (Exploring plans end where the
+    place they go to comes into view.) Where the world moves by itself, a search one step
+    later reaches one step further into the world's moves, and can find what the last one
+    could not (a ball come within reach)."""
     deep_factor: int = 8
     """See ``deep_searches``."""
     deep_wait: int = 20

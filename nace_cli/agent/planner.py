@@ -47,6 +47,9 @@ class SearchResult:
     stranding: bool = False
     """Whether ``achieve`` is a gain that ``strands`` said leaves another object with no gain
     in reach, planned for want of another."""
+    settled: bool = False
+    """Whether the search stopped at a state as old as ``stalest`` (:func:`search`), before
+    it had gone through every state it could reach."""
 
 
 def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
@@ -237,6 +240,7 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
             else:
                 result.cut = True
     result.cut = result.cut or (bool(queue) and not settled)
+    result.settled = settled
     if result.achieve is None and stranding is not None:
         result.achieve = stranding  # no other gain found
         result.stranding = True
