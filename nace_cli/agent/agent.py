@@ -112,14 +112,14 @@ class NaceAgent:
         """With ``deep_searches``: the rules and step of the last deeper search that found
         nothing."""
         self._planned_with: Optional[tuple] = None
+        """The signature of the predictor the last search was made with."""
         self._searched_out = False
         """Whether the last search went through every state it could reach (it was not cut
         short) and found nothing worth following: ``brief_exploring``'s premise."""
         self._reached: Optional[frozenset[int]] = None
-        """The cells (padded, flat) the agent stood in in the states of the last search that
-        went through every state it could reach: while nothing changes, no state reached
-        from here stands it anywhere else."""
-        """The signature of the predictor the last search was made with."""
+        """The cells (padded, flat) where the agent stood in the states of the last search
+        that went through every state it could reach: while nothing changes, no state
+        reached from here puts the agent anywhere else."""
         self._steps = 0
         self._gained = 0
         """Steps taken and net reward gained in them, over every episode of this agent."""
