@@ -24,6 +24,9 @@ How things map (``docs/minigrid.md`` has the whole table):
   it, then MiniGrid's drop (``moves+drop``), or its pick up, drop or toggle (``explicit``,
   where a move only turns and steps forward and the adapter decides nothing). ``auto``, the
   default, offers drop only where a layout holds more than one object that can be carried.
+  Any mode ending in ``+stay`` adds ``stay``: a quarter turn where the agent stands.
+- The view is worked out from the grid when it is needed (:func:`view_of`), the same view as
+  MiniGrid's observation image, which is then not made after every action.
 - The values are ``(score, carrying)``: +1 when MiniGrid pays a reward, -1 for stepping into
   lava; ``carrying`` is 0 for nothing, else ``1 + CARRIED.index(glyph)`` of the object held.
 """
