@@ -92,11 +92,23 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
     codebook = belief.codebook
     top, left = observation.origin
     seen = np.zeros_like(belief.seen_now)
-    for r, row in enumerate(observation.window):
-        codes = np.array([codebook.code(glyph) for glyph in row], dtype=np.uint8)
+    window = observation.window
+    width = len(window[0]) if window else 0
+    if all(len(row) == width for row in window):  # a rectangle, written at once
+        code, known = codebook.code, codebook.codes
+        codes = np.array([known.get(glyph) or code(glyph) for glyph in "".join(window)],
+                         dtype=np.uint8).reshape(len(window), width)
         visible = codes != UNKNOWN  # '.' inside a window: a cell hidden from view (behind a wall)
-        belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)][visible] = codes[visible]
-        seen[top + r, left:left + len(codes)] = visible
+        belief.grid[PAD + top:PAD + top + len(window), PAD + left:PAD + left + width][visible] = \
+            codes[visible]
+        seen[top:top + len(window), left:left + width] = visible
+    else:
+        for r, row in enumerate(window):
+            codes = np.array([codebook.code(glyph) for glyph in row], dtype=np.uint8)
+            visible = codes != UNKNOWN
+            belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)][visible] = \
+                codes[visible]
+            seen[top + r, left:left + len(codes)] = visible
     if expected is not None and state_tracking:
         # the agent is where the environment says it is, and nowhere else: where it was
         # foreseen to go, out of view now (a slip turned it away), it did not go
