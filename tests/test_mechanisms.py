@@ -55,6 +55,22 @@ def predictor_and_start(belief: Belief, rules: list[tuple[Rule, float]], focus: 
     return predictor, Prediction(belief.cells(), anchors, (), 1.0, 0.0, False)
 
 
+def test_a_window_is_seen_alike_whether_its_rows_are_even_or_not():
+    """A window is written into the map cell by cell as it shows them: a rectangle at once,
+    rows of different lengths one by one, with '.' a cell hidden from view either way."""
+    even, ragged = Belief((3, 6), Codebook()), Belief((3, 6), Codebook())
+    window = ("#.x ", "# o.", "####")
+    observe(even, Observation(window, (0, 1), (0, 3), (0,), 0, False), None, None)
+    observe(ragged, Observation(window[:2] + ("###",), (0, 1), (0, 3), (0,), 0, False),
+            None, None)
+    assert even.rows(None) == [".#.x .", ".# o..", ".####."]
+    assert ragged.rows(None) == [".#.x .", ".# o..", ".###.."]
+    assert even.seen_now.tolist() == [[False, True, False, True, True, False],
+                                      [False, True, True, True, False, False],
+                                      [False, True, True, True, True, False]]
+    assert ragged.seen_now[2].tolist() == [False, True, True, True, False, False]
+
+
 def cat_then_out_of_view() -> Belief:
     """A belief that has seen a cat at the far end of a corridor."""
     belief = Belief((3, 6), Codebook())
