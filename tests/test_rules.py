@@ -8,6 +8,7 @@ offset (grows to the right), ``dy`` the row offset (grows downwards). ``Rule`` k
 
 from __future__ import annotations
 
+import os
 import textwrap
 from collections import deque
 from typing import Optional
@@ -1432,17 +1433,15 @@ def test_the_collector_is_paused_while_the_agent_decides_and_learns():
 
 
 def test_rules_of_one_cause_compete_in_usable_even_when_made_in_another_process():
-    """Of rules with the same cause the one best supported is planned with. A rule keeps a
-    number for its cause, worked out in the process it is in: one pickled here (where many
-    causes were numbered first) and unpickled elsewhere competes with its rivals there."""
+    """Of rules with the same cause the one best supported is planned with. A rule keeps the
+    key of its cause: one pickled here and unpickled in another process (where strings hash
+    otherwise) competes with its rivals there."""
     import pickle
     import subprocess
     import sys
 
-    for n in range(50):  # numbers taken here that the other process does not take
-        Rule("up", (), ((n, 0, "#"),), "#", 0, ()).cause_number()
     strong = Rule("right", (), ((0, -1, "@"), (0, 0, " ")), "@", 0, ())
-    strong.cause_number()
+    strong.cause_key()
     there = (
         "import pickle, sys\n"
         "from nace_cli.agent.config import AgentConfig\n"
@@ -1453,10 +1452,14 @@ def test_rules_of_one_cause_compete_in_usable_even_when_made_in_another_process(
         "knowledge.rules[weak] = Evidence(2, 1)\n"
         "knowledge.rules[pickle.loads(sys.stdin.buffer.read())] = Evidence(6, 0)\n"
         "print([rule.result for rule, _ in knowledge.usable(AgentConfig(), None, False)])\n")
-    answer = subprocess.run([sys.executable, "-c", there], input=pickle.dumps(strong),
-                            capture_output=True, check=True)
-    assert answer.stdout.decode().strip() == "['@']"
+    for seed in ("1", "2"):
+        answer = subprocess.run([sys.executable, "-c", there], input=pickle.dumps(strong),
+                                capture_output=True, check=True,
+                                env={**os.environ, "PYTHONHASHSEED": seed})
+        assert answer.stdout.decode().strip() == "['@']"
     knowledge = Knowledge()
     knowledge.rules[Rule("right", (), ((0, -1, "@"), (0, 0, " ")), " ", 0, ())] = Evidence(2, 1)
     knowledge.rules[strong] = Evidence(6, 0)
-    assert [rule.result for rule, _ in knowledge.usable(AgentConfig(), None, False)] == ["@"]
+    knowledge.rules[Rule("left", (), ((0, 1, "@"), (0, 0, " ")), " ", 0, ())] = Evidence(2, 1)
+    assert [(rule.action, rule.result) for rule, _ in
+            knowledge.usable(AgentConfig(), None, False)] == [("right", "@"), ("left", " ")]

@@ -147,8 +147,8 @@ class Knowledge:
                nothing_happened: bool) -> list[tuple[Rule, float]]:
         """The rules to plan with: confident enough, the best of competing ones, and, after a
         step that changed nothing, each dropped at random by how unsure it is."""
-        best: dict[int, tuple[Rule, float]] = {}
-        places: dict[int, int] = {}
+        best: dict[str, tuple[Rule, float]] = {}
+        places: dict[str, int] = {}
         self.left_out = 0
         # in the order they were made: ties go to the older rule, not to a one-off surprise
         for place, (rule, evidence) in enumerate(self.rules.items()):
@@ -158,7 +158,7 @@ class Knowledge:
             if nothing_happened and rng.random() < 1.0 - expectation:
                 self.left_out += 1
                 continue
-            cause = rule.cause_number()
+            cause = rule.cause_key()
             held = best.get(cause)
             if held is None:
                 places[cause] = place

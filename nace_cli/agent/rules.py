@@ -39,10 +39,6 @@ def turned(action: str) -> str:
     return action[:len(action) - len(word)] + MOVES[(MOVES.index(word) + 1) % 4]
 
 
-_CAUSES: dict[tuple, int] = {}
-"""A number for every cause (:meth:`Rule.same_cause`) met in this process, in the order met."""
-
-
 @dataclass(frozen=True, order=True)
 class Rule:
     """One causal rule; hashable, so that evidence can be kept beside it."""
@@ -97,21 +93,16 @@ class Rule:
         """What two competing rules share: everything before the arrow."""
         return (self.action, self.inventory, self.conditions, self.where)
 
-    def cause_number(self) -> int:
-        """:meth:`same_cause` as a number, the same for every rule of that cause in this
-        process: worked out once per rule and kept beside its fields (not one of them), since
-        choosing the rules to plan with groups every rule by its cause at every step."""
-        number = self.__dict__.get("_cause")
-        if number is None:
-            number = _CAUSES.setdefault(self.same_cause(), len(_CAUSES))
-            object.__setattr__(self, "_cause", number)
-        return number
-
-    def __reduce__(self):
-        # made again from its fields where it is copied or sent to another process, whose
-        # numbers for causes are its own
-        return (Rule, (self.action, self.inventory, self.conditions, self.result, self.reward,
-                       self.inventory_after, self.where))
+    def cause_key(self) -> str:
+        """:meth:`same_cause` written out, equal for equal causes in any process: worked out
+        once per rule and kept beside its fields (not one of them). Choosing the rules to
+        plan with groups every rule by its cause at every step, and a string keeps its hash
+        where a tuple of tuples is hashed again at every lookup."""
+        key = self.__dict__.get("_cause")
+        if key is None:
+            key = repr(self.same_cause())
+            object.__setattr__(self, "_cause", key)
+        return key
 
     def notation(self) -> str:
         """The paper's notation, with offsets printed as ``c[dx, dy]``."""
