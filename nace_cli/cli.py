@@ -235,6 +235,7 @@ _OPTIONS: dict[str, object] = {
         "Begin an episode believing of each cell what it held when first seen in every "
         "episode before, where that was always the same."),
     "skip_cut_short": "Learn nothing from a step on which the episode's time ran out.",
+    "skip_unfinished": "Learn no rule from a step the environment did only part of.",
     "learn_no_change": "Learn from an action it has no rule for yet even when nothing changes.",
     "rival_evidence": "A new rule starts with its rivals' confirmations as evidence against it.",
     "explain_slips": (

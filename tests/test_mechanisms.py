@@ -451,6 +451,21 @@ def take(agent: NaceAgent, score: int, reward: int, episode_end: bool = False,
                             timed_out=timed_out))
 
 
+@pytest.mark.parametrize("skip", [True, False])
+def test_a_step_the_environment_did_only_part_of_weighs_no_rule(skip):
+    """A move that only turned (MiniGrid's, where the way was not seen yet) left the agent
+    where it was, and cost nothing: taken for what the move does, it says that walking into
+    the wall beside it costs nothing, against the rule that it loses a point. With
+    ``skip_unfinished`` it weighs no rule."""
+    agent = corridor_agent(AgentConfig(skip_unfinished=skip))
+    losing = Rule("left", (), ((0, -1, "o"), (0, 0, "x")), "x", -1, ())  # into the wall
+    agent.knowledge.rules[losing] = Evidence(5, 0)
+    agent.take("left")  # only turned: nothing happened, the score stays
+    agent.learn(Observation(CORRIDOR, (0, 0), (1, 1), (0,), 0, False, unfinished=True))
+    evidence = agent.knowledge.rules[losing]
+    assert (evidence.positive, evidence.negative) == ((5, 0) if skip else (5, 1))
+
+
 def test_a_point_of_loss_is_priced_by_the_reward_rate_over_the_horizon():
     agent = corridor_agent(AgentConfig(horizon=50))
     take(agent, 0, 0)

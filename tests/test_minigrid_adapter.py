@@ -669,3 +669,18 @@ def test_stay_turns_the_agent_where_it_stands_in_one_timestep():
     assert after.window != before.window  # the view turned with the agent
     with pytest.raises(TargetError, match="moves"):
         MiniGridWorld("MiniGrid-Dynamic-Obstacles-6x6-v0", actions="explicit+stay")
+
+
+def test_a_move_that_ends_with_its_turns_says_it_was_not_finished():
+    """A move toward a cell not shown yet this episode turns the agent and ends there: the
+    observation says the action was done only in part. A move into a cell seen is done whole."""
+    world = MiniGridWorld("MiniGrid-Empty-8x8-v0")
+    start = world.reset(1)
+    heading = int(world.core.agent_dir)
+    back = next(move for move, number in HEADING.items() if number == (heading + 2) % 4)
+    ahead = next(move for move, number in HEADING.items() if number == heading)
+    turned = world.step(back)  # the cell behind was never shown: the move only turns
+    assert turned.unfinished and turned.timesteps == 2 and turned.agent == start.agent
+    assert "turned to see the way" in turned.events
+    whole = world.step(ahead)  # the way it first faced, seen: it turns about and steps
+    assert not whole.unfinished and whole.timesteps == 3 and whole.agent != start.agent

@@ -438,7 +438,8 @@ class MiniGridWorld:
         self.steps += timesteps
         self.done = bool(terminated or truncated)
         return self._observe(True, reward, payoff, tuple(events), timesteps,
-                             timed_out=truncated and not terminated)
+                             timed_out=truncated and not terminated,
+                             unfinished=stale and move != STAY)
 
     def look(self) -> Observation:
         """What the agent sees of MiniGrid's present state, without acting (for a state that
@@ -515,7 +516,8 @@ class MiniGridWorld:
         return cells
 
     def _observe(self, stepped: bool, reward: int, payoff: float, events: tuple[str, ...],
-                 timesteps: int, timed_out: bool = False) -> Observation:
+                 timesteps: int, timed_out: bool = False,
+                 unfinished: bool = False) -> Observation:
         cells = self.view_cells()
         agent = self.agent_cell()
         if stepped:
@@ -540,7 +542,8 @@ class MiniGridWorld:
         return Observation(window=tuple("".join(line) for line in grid), origin=(top, left),
                            agent=agent, values=(self.score, self._carrying()), reward=reward,
                            episode_end=self.done, events=events, timesteps=timesteps,
-                           payoff=payoff, timed_out=bool(timed_out))
+                           payoff=payoff, timed_out=bool(timed_out),
+                           unfinished=bool(unfinished))
 
     def full_grid(self) -> list[str]:
         """The whole grid as glyph rows, without the agent: the truth, for tests and people."""

@@ -224,7 +224,8 @@ class NaceAgent:
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         # nor from a step the time ran out on: the world may have cut the action short (a
         # MiniGrid move that turned with the last timestep and never stepped forward)
-        cut_short = self.config.skip_cut_short and observation.timed_out
+        cut_short = (self.config.skip_cut_short and observation.timed_out) or \
+            (self.config.skip_unfinished and observation.unfinished)
         learning = action is not None and self.slipped is None and not cut_short
         lesson = (step, self._applied) if learning else None
         if learning and self.config.brief_objectives and expected is not None and \

@@ -221,6 +221,10 @@ class AgentConfig:
     """Learn nothing from a step on which the episode's time ran out: the world may have cut
     the action short (a MiniGrid move whose turn took the last timestep never stepped
     forward, and looked like a move into the goal that does nothing)."""
+    skip_unfinished: bool = True
+    """Learn no rule from a step the environment did only part of (``Observation.unfinished``):
+    a move that only turned, toward a wall, would look like a move into the wall that costs
+    nothing, and weigh against the rule that it loses."""
     learn_no_change: bool = True
     """An action done facing a way (``drop-left``) with no rule yet for what it does to the
     agent (with what it carries) is learned from even when nothing changes: the agent's cell
@@ -385,6 +389,7 @@ PAPER_SETTINGS = {
     "recall_layouts": False,
     "recall_constants": False,
     "skip_cut_short": False,
+    "skip_unfinished": False,
     "explain_slips": False,
     "slips_excuse": False,
     "slips_by_moves": False,

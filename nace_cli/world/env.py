@@ -55,6 +55,9 @@ class Observation:
     """Environment timesteps the step took (an adapter may make one action of several)."""
     timed_out: bool = False
     """The episode ended because its time ran out, not because of what happened in it."""
+    unfinished: bool = False
+    """The environment did only part of the action: a MiniGrid move that ended with its turns
+    (the way had changed, or was not seen yet) and never stepped forward."""
     objectives: int = 0
     """Times the step brought about the level's objective arrangement (the cup above the
     table), however briefly; for people and evaluations, not part of what the agent learns
