@@ -223,7 +223,8 @@ class NaceAgent:
         # a slip: the step went as another action would have made it go, not as the chosen
         # one; it says nothing of what the chosen action does, so nothing is learned of it
         # nor from a step the time ran out on: the world may have cut the action short (a
-        # MiniGrid move that turned with the last timestep and never stepped forward)
+        # MiniGrid move that turned with the last timestep and never stepped forward); nor
+        # from a step the environment says it did only part of (a move that only turned)
         cut_short = (self.config.skip_cut_short and observation.timed_out) or \
             (self.config.skip_unfinished and observation.unfinished)
         learning = action is not None and self.slipped is None and not cut_short
