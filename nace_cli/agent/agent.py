@@ -628,14 +628,7 @@ class NaceAgent:
             behaviour, plan = kept
             states = 0
         else:
-            ages, reached = self._ages(), set()
-            stalest = None
-            if self.config.brief_exploring and self._searched_out and \
-                    not predictor.world_moves and self._premises_hold(predictor, same_ranks=True):
-                stalest = max(ages) if self._reached is None else \
-                    max((ages[cell] for cell in self._reached), default=0)
-            behaviour, plan, states = self._search(
-                predictor, start, self._age_function(ages, reached), stalest, reached)
+            behaviour, plan, states = self._search(predictor, start)
             self._planned_with = predictor.signature
         if plan is None:
             action = self._babble(predictor, start)
@@ -763,15 +756,26 @@ class NaceAgent:
             step.values_after == step.values_before and \
             np.array_equal(self._expected_grid, self.belief.grid)
 
-    def _search(self, predictor: Predictor, start: Prediction, age: Callable[[Prediction], int],
-                stalest: Optional[int] = None, reached: Optional[set[int]] = None
-                ) -> tuple[str, Optional[Plan], int]:
-        """Search for a plan, and choose among what it found; ``stalest``: with
-        ``brief_exploring``, the greatest age a place to explore can have, where nothing has
-        changed since a search that found nothing worth following (a search without caution
-        would then find nothing again either, and is not made); ``reached``: the set ``age``
-        puts the agent's cells into."""
+    def _stalest(self, predictor: Predictor, ages: list[int]) -> Optional[int]:
+        """With ``brief_exploring``, where nothing has changed since a search that found
+        nothing worth following and the world does not move by itself: the greatest age a
+        place to explore can have now (that of the cells the last whole search reached)."""
+        if not (self.config.brief_exploring and self._searched_out) or predictor.world_moves \
+                or not self._premises_hold(predictor, same_ranks=True):
+            return None
+        if self._reached is None:
+            return max(ages)
+        return max((ages[cell] for cell in self._reached), default=0)
+
+    def _search(self, predictor: Predictor,
+                start: Prediction) -> tuple[str, Optional[Plan], int]:
+        """Search for a plan, and choose among what it found. Where :meth:`_stalest` gives an
+        age, the search stops at the first place to explore that has it, and no search
+        without caution follows (under the same premises it would find nothing again)."""
         config = self.config
+        ages, reached = self._ages(), set()
+        age = self._age_function(ages, reached)
+        stalest = self._stalest(predictor, ages)
         caution = self.caution(predictor)
         orders = self._cheapest_first() if config.cheap_ties else None
         self._worth = self._sight_worth() if config.curious_sights else None
@@ -779,7 +783,7 @@ class NaceAgent:
         whole = not found.cut
         if not whole:
             self._reached = None
-        elif not found.settled and reached is not None:
+        elif not found.settled:
             self._reached = frozenset(reached)
         if caution is not None and caution.refused and not self._worth_following(found) and (
                 config.bold_in_moving_worlds or not (found.cut and predictor.world_moves)) \

@@ -8,7 +8,7 @@ from typing import Iterable, Optional
 
 import numpy as np
 
-from nace_cli.agent.state import PAD, UNKNOWN, Belief
+from nace_cli.agent.state import PAD, UNKNOWN, UNKNOWN_GLYPH, Belief
 from nace_cli.world.env import Observation
 
 
@@ -93,22 +93,16 @@ def observe(belief: Belief, observation: Observation, action: Optional[str],
     top, left = observation.origin
     seen = np.zeros_like(belief.seen_now)
     window = observation.window
-    width = len(window[0]) if window else 0
-    if all(len(row) == width for row in window):  # a rectangle, written at once
+    if window:  # written at once, a row shorter than the longest one ending in unseen cells
+        width = max(len(row) for row in window)
         code, known = codebook.code, codebook.codes
-        codes = np.array([known.get(glyph) or code(glyph) for glyph in "".join(window)],
+        codes = np.array([known.get(glyph) or code(glyph)
+                          for glyph in "".join(row.ljust(width, UNKNOWN_GLYPH) for row in window)],
                          dtype=np.uint8).reshape(len(window), width)
         visible = codes != UNKNOWN  # '.' inside a window: a cell hidden from view (behind a wall)
         belief.grid[PAD + top:PAD + top + len(window), PAD + left:PAD + left + width][visible] = \
             codes[visible]
         seen[top:top + len(window), left:left + width] = visible
-    else:
-        for r, row in enumerate(window):
-            codes = np.array([codebook.code(glyph) for glyph in row], dtype=np.uint8)
-            visible = codes != UNKNOWN
-            belief.grid[PAD + top + r, PAD + left:PAD + left + len(codes)][visible] = \
-                codes[visible]
-            seen[top + r, left:left + len(codes)] = visible
     if expected is not None and state_tracking:
         # the agent is where the environment says it is, and nowhere else: where it was
         # foreseen to go, out of view now (a slip turned it away), it did not go
