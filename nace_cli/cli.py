@@ -157,6 +157,10 @@ _OPTIONS: dict[str, object] = {
     "brief_curiosity": (
         "Where no rule foresees a gain, stop a search at --curious-states states once it has "
         "an experiment worth making."),
+    "brief_in_moving_worlds": (
+        "With --brief-curiosity: where the world moves by itself, stop also a search that "
+        "could find a gain, once it has an experiment and --curious-states states, at the end "
+        "of the depth it is searching."),
     "brief_exploring": (
         "Where the last search reached every state and found nothing but places to explore, "
         "and nothing has changed since, stop at the first place as stale as any can be."),

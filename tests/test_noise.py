@@ -367,9 +367,11 @@ def test_a_slip_into_the_wall_beside_the_food_does_not_teach_that_the_food_block
     and putting it nowhere, so the slip was not explained, and it learned that stepping into
     food with a wall beyond keeps it where it is; it ate once in 255 steps. With
     ``stays_unless_placed`` the step up foresees the agent staying, the slip is explained,
-    and the food keeps being eaten. (The slip mechanisms that came later are left off: they
-    take this run another way, and it is this run's step 36 that the test is about.)"""
-    config = AgentConfig(stays_unless_placed=stays, slips_excuse=False, vouched_outcomes=False)
+    and the food keeps being eaten. (The slip mechanisms that came later are left off, and
+    ``brief_in_moving_worlds``: they take this run another way, and it is this run's step
+    36 that the test is about.)"""
+    config = AgentConfig(stays_unless_placed=stays, slips_excuse=False, vouched_outcomes=False,
+                         brief_in_moving_worlds=False)
     env, agent = prepare(resolve_level("food-with-cat"), config, seed=1, slippery=0.1)
     score = run(env, agent, 50, seed=1).score
     assert (score >= 3) if stays else (score == 1)

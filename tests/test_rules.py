@@ -1063,7 +1063,7 @@ def test_a_search_with_nothing_to_gain_stops_soon_after_it_finds_an_experiment()
         def plan(brief):
             return search(predictor, start, MOVES4, lambda state: 0, horizon=100,
                           queue_bound=2000, max_states=20000, brief=brief)
-        full, brief = plan(None), plan((30, 0.9))
+        full, brief = plan(None), plan((30, 0.9, False))
         assert full.states == 18 * 5 - 1 and not full.cut  # every cell of the room
         assert full.curious is not None and full.curious.score < 0.9
         assert full.curious.actions == ("right", "right")  # into the glyph
@@ -1091,11 +1091,50 @@ def test_a_search_with_nothing_to_gain_goes_on_until_it_finds_an_experiment():
     def plan(brief):
         return search(predictor, start, MOVES4, lambda state: 0, horizon=100,
                       queue_bound=2000, max_states=20000, brief=brief)
-    full, brief = plan(None), plan((5, 0.9))
+    full, brief = plan(None), plan((5, 0.9, False))
     assert full.states == 18 * 5 - 1 and full.curious.score < 0.9
     assert 5 < brief.states < full.states and brief.cut
     assert brief.curious.actions == full.curious.actions
 
+
+
+CAT_WALKS_DOWN = [r for action in MOVES4 for r in (
+    rule(action, {(0, -1): "v", (0, 0): " "}, "v"),
+    rule(action, {(0, 0): "v", (0, 1): " "}, " "))]
+"""A cat that walks down by itself, whatever the agent does, until something stops it."""
+
+
+@pytest.mark.parametrize("food, near", [((3, 1), True), ((5, 18), False)])
+def test_where_the_world_moves_a_search_that_could_gain_stops_at_the_end_of_a_depth(
+        food, near):
+    """``brief`` with ``moving``: where the rules foresee the world move by itself and a
+    gain could be foreseen, the search stops once it has an experiment and its states, but
+    only once it has gone through the depth it was searching then, so that a gain as near
+    as the experiment is found even where the experiment came first (food two steps down,
+    the glyph two steps right); one farther off is given up for the experiment. Without
+    ``moving`` it searches on, as where the world stands still."""
+    rows = art(OPEN_ROOM_WITH_NEWS)
+    rows[1] = rows[1][:11] + "v" + rows[1][12:]
+    r, c = food
+    rows[r] = rows[r][:c] + "f" + rows[r][c + 1:]
+    belief = belief_of("\n".join(rows))
+    predictor, start = predictor_for(belief, WALKING + WALLS + EATING + CAT_WALKS_DOWN,
+                                     focus="xv")
+    assert predictor.can_gain and predictor.world_moves
+
+    def plan(brief):
+        return search(predictor, start, MOVES4, lambda state: 0, horizon=100,
+                      queue_bound=2000, max_states=20000, brief=brief)
+    full, still, moving = plan(None), plan((1, 0.9, False)), plan((1, 0.9, True))
+    assert full.achieve is not None and full.curious.actions == ("right", "right")
+    assert still.states == full.states and still.achieve.actions == full.achieve.actions
+    if near:
+        assert full.achieve.actions == ("down", "down")
+        assert moving.achieve is not None and moving.achieve.actions == ("down", "down")
+    else:
+        assert len(full.achieve.actions) > 10
+        assert moving.achieve is None and moving.cut and moving.states < full.states / 10
+        assert moving.curious.actions == ("right", "right")
 
 TWO_EXPERIMENTS = """
     oooooooooooooooooooo

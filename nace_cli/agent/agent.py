@@ -825,8 +825,8 @@ class NaceAgent:
                       config.curiosity_ceiling if config.wary_pushes else None,
                       caution.strands if caution is not None and config.spare_other_gains
                       else None,
-                      (config.curious_states, config.curiosity_ceiling)
-                      if config.brief_curiosity else None,
+                      (config.curious_states, config.curiosity_ceiling,
+                       config.brief_in_moving_worlds) if config.brief_curiosity else None,
                       (config.sight_window, config.sight_margin, self._worth)
                       if self._worth is not None else None, stalest)
 

@@ -53,6 +53,12 @@ class AgentConfig:
     several objects that costs most of the run's time."""
     curious_states: int = 1000
     """See ``brief_curiosity``."""
+    brief_in_moving_worlds: bool = True
+    """With ``brief_curiosity``: where the rules foresee the world change by itself (a cat
+    walking), a search that could find a gain stops too, once it has an experiment worth
+    making and ``curious_states`` states, but only at the end of the depth it is searching
+    then: every gain as near as that has been looked for, and the states beyond go mostly to
+    the world's moves (each cat's every way, at each place the agent could be)."""
     brief_exploring: bool = True
     """Where the last search went through every state it could reach and found nothing
     worth following (no gain, no experiment), nothing it rested on has changed since (the
@@ -367,6 +373,7 @@ PAPER_SETTINGS = {
     "deep_past_strands": False,
     "deep_only_for_gains": False,
     "brief_curiosity": False,
+    "brief_in_moving_worlds": False,
     "brief_exploring": False,
     "sights_unstick": False,
     "curious_sights": False,

@@ -61,7 +61,7 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
            contact: Optional[Callable[[Prediction, str], tuple[object, bool]]] = None,
            wary: bool = False, shun_risky: Optional[float] = None,
            strands: Optional[Callable[[Prediction, Prediction], bool]] = None,
-           brief: Optional[tuple[int, float]] = None,
+           brief: Optional[tuple[int, float, bool]] = None,
            sights: Optional[tuple[int, float, Callable[[Prediction, Prediction,
                                                        tuple[str, ...]], Optional[float]]]]
            = None, stalest: Optional[int] = None) -> SearchResult:
@@ -81,9 +81,12 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     made only where no other is left. ``strands(state, predicted)``, where given, is asked of
     each gain found (of the first :data:`STRAND_CHECKS`): a gain it says leaves another
     object with no gain in reach is planned only where the search finds no other.
-    ``brief``, ``(states, ceiling)``, where given and the predictor foresees no gain at all
-    (``Predictor.can_gain``): the search stops at ``states`` states once it has a curious
-    plan less certain than ``ceiling``.
+    ``brief``, ``(states, ceiling, moving)``, where given and the predictor foresees no gain
+    at all (``Predictor.can_gain``): the search stops at ``states`` states once it has a
+    curious plan less certain than ``ceiling``. With ``moving``, where the predictor could
+    foresee a gain but foresees the world move by itself (``Predictor.world_moves``), so too,
+    but at the end of the depth it is searching when it has those states and that plan: no
+    gain as near is left unfound.
     ``sights``, ``(window, margin, worth)``, where given: of the curious plans as unsure as
     the one found first and at most ``window`` steps longer, the one whose
     ``worth(state, final, actions)`` is the highest, if more than ``margin`` times the
@@ -101,8 +104,21 @@ def search(predictor: Predictor, start: Prediction, actions: tuple[str, ...],
     with paused_collection():  # the search makes no cycles, only a great many tuples
         return _search(predictor, start, actions, age, horizon, queue_bound, max_states,
                        loss_steps, allows, orders, first, contact, wary, shun_risky, strands,
-                       brief if brief is not None and not predictor.can_gain else None,
-                       sights, stalest)
+                       _brief(predictor, brief), sights, stalest)
+
+
+def _brief(predictor: Predictor, brief: Optional[tuple[int, float, bool]]
+           ) -> Optional[tuple[int, float, bool]]:
+    """``brief`` as the search keeps to it (:func:`search`): ``(states, ceiling, whole
+    depths)``, or None where it does not stop early."""
+    if brief is None:
+        return None
+    states, ceiling, moving = brief
+    if not predictor.can_gain:
+        return states, ceiling, False
+    if moving and predictor.world_moves:
+        return states, ceiling, True
+    return None
 
 
 def _search(predictor, start, actions, age, horizon, queue_bound, max_states, loss_steps,
@@ -133,7 +149,17 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     achieve_risk = 0.0
     limit = max_states  # with ``brief``: fewer, once an experiment worth making is found
     settled = False  # with ``stalest``: a place to explore that none can displace was found
-    while queue and len(seen) < limit and not settled:
+    depths = brief is not None and brief[2]  # with ``brief``: whether to end at a depth's end
+    last_depth = -1  # then: the depth being searched when ``limit`` was reached
+    while queue and not settled:
+        if len(seen) >= limit:
+            if not depths or limit >= max_states:
+                break
+            depth = len(queue[0][1])
+            if last_depth < 0:
+                last_depth = depth
+            elif depth > last_depth or len(seen) >= max_states:
+                break
         state, path = popleft()
         risk = 0.0
         if wary:
