@@ -153,12 +153,12 @@ def _search(predictor, start, actions, age, horizon, queue_bound, max_states, lo
     last_depth = -1  # then: the depth being searched when ``limit`` was reached
     while queue and not settled:
         if len(seen) >= limit:
-            if not depths or limit >= max_states:
+            if not depths or len(seen) >= max_states:
                 break
-            depth = len(queue[0][1])
+            depth = len(queue[0][1])  # that of the next state to go on from
             if last_depth < 0:
                 last_depth = depth
-            elif depth > last_depth or len(seen) >= max_states:
+            elif depth > last_depth:
                 break
         state, path = popleft()
         risk = 0.0
