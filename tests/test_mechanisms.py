@@ -630,6 +630,31 @@ def test_exploring_is_not_cut_short_where_the_world_moves_by_itself():
     assert [d.states for d in brief] == [d.states for d in whole]
 
 
+
+def test_where_the_cat_walks_a_search_with_an_experiment_stops_at_the_end_of_a_depth():
+    """Food with the cat, seed 1: the cat's rules foresee the world move by itself, and the
+    agent's foresee food to eat, so before ``brief_in_moving_worlds`` every curious search
+    ran to its 8,000 states looking for a gain, most of them the cat's every way. With it
+    such a search ends with the depth it was in once it has an experiment and
+    ``curious_states`` states: a third of the states in 120 steps, no search to the budget,
+    and the same food eaten at the same steps."""
+    from nace_cli.runner import AgentRun
+    from nace_cli.targets import new_agent, open_target
+
+    def run(on: bool) -> list:
+        target = open_target("food-with-cat")
+        config = AgentConfig(brief_in_moving_worlds=on)
+        stepper = AgentRun(target.env, new_agent(target, config, 1), 1)
+        return [stepper.step() for _ in range(120)]
+
+    brief, whole = run(True), run(False)
+    assert [i for i, s in enumerate(brief) if s.outcome.reward > 0] == \
+        [i for i, s in enumerate(whole) if s.outcome.reward > 0]
+    assert sum(s.outcome.reward for s in brief) >= 8
+    assert max(s.decision.states for s in whole) > AgentConfig().max_states
+    assert max(s.decision.states for s in brief) < AgentConfig().max_states
+    assert sum(s.decision.states for s in brief) * 2 < sum(s.decision.states for s in whole)
+
 # --- learning from no change ---------------------------------------------------------------
 
 
