@@ -630,7 +630,6 @@ def test_exploring_is_not_cut_short_where_the_world_moves_by_itself():
     assert [d.states for d in brief] == [d.states for d in whole]
 
 
-
 def test_where_the_cat_walks_a_search_with_an_experiment_stops_at_the_end_of_a_depth():
     """Food with the cat, seed 1: the cat's rules foresee the world move by itself, and the
     agent's foresee food to eat, so before ``brief_in_moving_worlds`` every curious search
@@ -654,6 +653,7 @@ def test_where_the_cat_walks_a_search_with_an_experiment_stops_at_the_end_of_a_d
     assert max(s.decision.states for s in whole) > AgentConfig().max_states
     assert max(s.decision.states for s in brief) < AgentConfig().max_states
     assert sum(s.decision.states for s in brief) * 2 < sum(s.decision.states for s in whole)
+
 
 # --- learning from no change ---------------------------------------------------------------
 

@@ -1097,7 +1097,6 @@ def test_a_search_with_nothing_to_gain_goes_on_until_it_finds_an_experiment():
     assert brief.curious.actions == full.curious.actions
 
 
-
 CAT_WALKS_DOWN = [r for action in MOVES4 for r in (
     rule(action, {(0, -1): "v", (0, 0): " "}, "v"),
     rule(action, {(0, 0): "v", (0, 1): " "}, " "))]
@@ -1135,6 +1134,7 @@ def test_where_the_world_moves_a_search_that_could_gain_stops_at_the_end_of_a_de
         assert len(full.achieve.actions) > 10
         assert moving.achieve is None and moving.cut and moving.states < full.states / 10
         assert moving.curious.actions == ("right", "right")
+
 
 TWO_EXPERIMENTS = """
     oooooooooooooooooooo
