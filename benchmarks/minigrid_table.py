@@ -8,6 +8,10 @@ knowledge) and print it beside the paper's NACE and the original system's number
                                                         # with the best possible reward beside
     python benchmarks/minigrid_table.py --actions explicit --envs KeyCorridorS3R1
 
+Every run of every row goes to one pool of ``--jobs`` workers, so a row has no wall time of
+its own: ``runs s`` is the seconds of its runs added up, ``run s`` its slowest run, and the
+last line the whole table's wall time.
+
 Needs the minigrid extra: pip install ".[minigrid]".
 """
 
@@ -23,7 +27,9 @@ from typing import Optional
 
 from nace_cli.agent.config import AgentConfig
 from nace_cli.errors import NaceError
-from nace_cli.study.evaluation import EvalSettings, run_evaluation
+from nace_cli.study.evaluation import (EvalSettings, RunOutcome, check_target, evaluate_task,
+                                       summarise)
+from nace_cli.study.pool import Task, run_tasks
 
 ENVIRONMENTS = ("DistShift2", "LavaGapS7", "SimpleCrossingS11N5", "Unlock", "Empty-8x8",
                 "DoorKey-8x8", "DoorKey-6x6", "Empty-16x16")
@@ -124,27 +130,40 @@ def main(argv: list[str]) -> None:
     header = (f"{'environment':22} {'mean':>6} {'std':>6} {'min':>6} {'target':>7} "
               + (f"{'optimal':>7} " if optimal else "")
               + f"{'paper':>6} {'original':>8} {'1st success':>11} {'episodes':>8} "
-              f"{'wall s':>7} {'run s':>6} {'actions':>10}"
-              + (f" {'--paper':>7} {'min':>6} {'wall s':>7}" if args.paper else ""))
+              f"{'runs s':>7} {'run s':>6} {'actions':>10}"
+              + (f" {'--paper':>7} {'min':>6} {'runs s':>7}" if args.paper else ""))
     print(header)
     started = time.perf_counter()
-    for env_id in env_ids:
+    variants = {"nace": config, **({"paper": config.as_paper()} if args.paper else {})}
+    plan = {(env_id, name): EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs,
+                                         args.seed, agent, actions=args.actions)
+            for env_id in env_ids for name, agent in variants.items()}
+    outcomes: dict[tuple[str, str], dict[int, RunOutcome]] = {key: {} for key in plan}
+    shown = 0
+
+    def finished(key: tuple, outcome: RunOutcome, error) -> None:
+        nonlocal shown
+        outcomes[key[:2]][key[2]] = outcome
+        while shown < len(env_ids) and all(  # each row once it and those above it are done
+                len(outcomes[(env_ids[shown], name)]) == args.runs for name in variants):
+            print_row(env_ids[shown])
+            shown += 1
+
+    def summary(env_id: str, name: str):
+        runs = [outcomes[(env_id, name)][run] for run in range(1, args.runs + 1)]
+        return summarise(plan[(env_id, name)], runs, sum(o.seconds for o in runs)), runs
+
+    def print_row(env_id: str) -> None:
         short = short_name(env_id)
-        settings = EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs, args.seed,
-                                config, actions=args.actions)
-        evaluation = run_evaluation(settings, jobs=args.jobs)
-        s = evaluation.summary
-        slowest = max(outcome.seconds for outcome in evaluation.outcomes)
+        s, runs = summary(env_id, "nace")
+        slowest = max(outcome.seconds for outcome in runs)
 
         def figure(table: dict) -> str:
             return f"{table[short]:.2f}" if short in table else "-"
         first = f"{s.first_success:.0f}" if s.first_success is not None else "-"
         beside = ""
         if args.paper:
-            p = run_evaluation(EvalSettings(f"minigrid:{env_id}", args.timesteps, args.runs,
-                                            args.seed, config.as_paper(),
-                                            actions=args.actions),
-                               jobs=args.jobs).summary
+            p, _ = summary(env_id, "paper")
             beside = f" {p.mean:7.3f} {min(p.per_run):6.3f} {p.seconds:7.1f}"
         ceiling = f"{best[env_id]:7.3f} " if optimal else ""
         print(f"{short:22} {s.mean:6.3f} {s.std:6.3f} {min(s.per_run):6.3f} "
@@ -153,6 +172,12 @@ def main(argv: list[str]) -> None:
               f"{figure(ORIGINAL) if default else '-':>8} {first:>11} "
               f"{s.episodes:8.1f} {s.seconds:7.1f} {slowest:6.1f} "
               f"{action_mode(env_id, args.actions):>10}{beside}", flush=True)
+    for settings in plan.values():
+        check_target(settings)  # a bad one fails here, before any run
+    # every run of every row in one pool: no row waits for the last run of the one above
+    run_tasks([Task((*key, run), evaluate_task, (settings, run))
+               for key, settings in plan.items() for run in range(1, args.runs + 1)],
+              args.jobs, finished)
     print(f"total wall time {time.perf_counter() - started:.0f} s")
 
 

@@ -14,6 +14,8 @@ from nace_cli.agent.rules import MOVES, Evidence, Rule, direction_word, faces_a_
 from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
+CODED_LIMIT = 50_000
+"""Most rules whose coded preconditions the hypothesizer keeps; past it, it starts over."""
 REACH = 2
 """Preconditions lie on a cross of this radius around the consequence cell (or diagonally
 next to it, see ``within_reach``)."""
@@ -180,6 +182,9 @@ class Hypothesizer:
         self.rivals_count = False
         """Whether a new rule starts with its rivals' confirmations against it: set by the
         agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
+        self._coded: tuple[int, dict] = (0, {})
+        """Each rule's preconditions as the matcher reads them (:attr:`_Matcher.coded`), for
+        the map's padded width: worked out at the first step that counts a rule, not at each."""
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
@@ -266,6 +271,10 @@ class Hypothesizer:
             attention = step.attended
         cap = self.config.evidence_cap
         matcher = _Matcher(step, attention)
+        stride, coded = self._coded
+        if stride != matcher.stride or len(coded) > CODED_LIMIT:
+            self._coded = (matcher.stride, {})
+        matcher.coded = self._coded[1]
         codes = codebook.codes
         for rule, evidence in list(knowledge.rules.items()):
             if rule.action != step.action or rule.inventory != step.inventory_before:
@@ -600,18 +609,25 @@ class _Matcher:
         self.counts = np.bincount(self.flat_before, minlength=256).tolist()  # codes are bytes
         self.attended = step.attended
         self.at: dict[int, list[int]] = {}  # where each value stands (padded, flat), as asked
+        self.coded: dict[Rule, tuple[tuple[int, int], ...]] = {}
+        """Each rule's preconditions as ``(flat offset, code)``, by rule: a glyph's code never
+        changes, so a rule's are the same at every step on one map (kept by the
+        hypothesizer from step to step)."""
 
     def count(self, rule: Rule, codes: dict, result: Optional[int],
               values_wrong: bool) -> Optional[tuple[int, int]]:
         """How many of the cells where ``rule`` matches (seen both before and after the step)
         came out otherwise than it says, and how many as it says and drew attention (changed,
         or foreseen otherwise); None where it matches nowhere."""
-        conditions = []
-        for dr, dc, glyph in rule.conditions:
-            code = codes.get(glyph)
-            if code is None:
-                return None
-            conditions.append((dr * self.stride + dc, code))
+        conditions = self.coded.get(rule)
+        if conditions is None:
+            listed = []
+            for dr, dc, glyph in rule.conditions:
+                code = codes.get(glyph)
+                if code is None:
+                    return None  # a glyph not in the map yet: kept for a later step
+                listed.append((dr * self.stride + dc, code))
+            conditions = self.coded[rule] = tuple(listed)
         counts = self.counts
         rarest = min(conditions, key=lambda c: counts[c[1]])
         seen = counts[rarest[1]]

@@ -79,11 +79,16 @@ class Rule:
             value == agent and dr and dc for dr, dc, value in self.conditions)
 
     def rotated(self) -> "Rule":
-        """The same rule a quarter turn clockwise: right becomes down, (dr, dc) becomes (dc, -dr)."""
-        action = turned(self.action)
-        conditions = tuple(sorted((dc, -dr, value) for dr, dc, value in self.conditions))
-        return Rule(action, self.inventory, conditions, self.result, self.reward,
-                    self.inventory_after, self.where)
+        """The same rule a quarter turn clockwise: right becomes down, (dr, dc) becomes (dc, -dr).
+        Worked out once per rule and kept beside its fields, as :meth:`cause_key` is: every
+        step weighs the turns of each rule it counts, and makes the turns of each it makes."""
+        turn = self.__dict__.get("_turned")
+        if turn is None:
+            conditions = tuple(sorted((dc, -dr, value) for dr, dc, value in self.conditions))
+            turn = Rule(turned(self.action), self.inventory, conditions, self.result,
+                        self.reward, self.inventory_after, self.where)
+            object.__setattr__(self, "_turned", turn)
+        return turn
 
     def for_action(self, action: str) -> "Rule":
         return Rule(action, self.inventory, self.conditions, self.result, self.reward,

@@ -219,7 +219,9 @@ def evaluate_run(settings: EvalSettings, run: int,
 
 
 # --- runs in other processes --------------------------------------------------------------
-def _run_task(settings: EvalSettings, run: int, report: Callable[[int], None]) -> RunOutcome:
+def evaluate_task(settings: EvalSettings, run: int,
+                  report: Callable[[int], None]) -> RunOutcome:
+    """:func:`evaluate_run` as a :class:`~nace_cli.study.pool.Task` calls it."""
     return evaluate_run(settings, run, report)
 
 
@@ -238,7 +240,7 @@ def evaluate(settings: EvalSettings, jobs: int = 1,
         outcomes[run] = outcome
         if on_progress is not None:  # its last report may still be on its way
             on_progress(run, settings.timesteps)
-    run_tasks([Task(run, _run_task, (settings, run)) for run in runs], jobs, finished,
+    run_tasks([Task(run, evaluate_task, (settings, run)) for run in runs], jobs, finished,
               on_progress)
     return [outcomes[run] for run in runs]
 
