@@ -52,6 +52,47 @@ class Rule:
     where: Optional[Pos] = None
     """Only without spatial equivariance: the map cell this rule is tied to."""
 
+    # Written out rather than generated: the dataclass's own run as interpreted Python even
+    # where this module is compiled, and a step makes a handful of rules and looks rules up
+    # in the knowledge dozens of times. They do what the generated ones do; the hash, the
+    # same value, is worked out once and kept beside the fields (as ``cause_key`` is).
+    def __init__(self, action: str, inventory: tuple[int, ...],
+                 conditions: tuple[Condition, ...], result: str, reward: int,
+                 inventory_after: tuple[int, ...], where: Optional[Pos] = None) -> None:
+        put = object.__setattr__
+        put(self, "action", action)
+        put(self, "inventory", inventory)
+        put(self, "conditions", conditions)
+        put(self, "result", result)
+        put(self, "reward", reward)
+        put(self, "inventory_after", inventory_after)
+        put(self, "where", where)
+
+    def __hash__(self) -> int:
+        kept = self.__dict__.get("_hash")
+        if kept is None:
+            kept = hash((self.action, self.inventory, self.conditions, self.result,
+                         self.reward, self.inventory_after, self.where))
+            object.__setattr__(self, "_hash", kept)
+        return kept
+
+    def __reduce__(self) -> tuple:
+        # the fields alone: what is kept beside them is worked out again where it is needed
+        # (a hash kept in one process is not the hash in another)
+        return (Rule, (self.action, self.inventory, self.conditions, self.result,
+                       self.reward, self.inventory_after, self.where))
+
+    def __eq__(self, other: object) -> bool:
+        if other is self:
+            return True
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return (self.conditions == other.conditions and self.action == other.action
+                and self.result == other.result and self.inventory == other.inventory
+                and self.reward == other.reward
+                and self.inventory_after == other.inventory_after
+                and self.where == other.where)
+
     def involves(self, glyph: str) -> bool:
         return self.result == glyph or any(value == glyph for _, _, value in self.conditions)
 
