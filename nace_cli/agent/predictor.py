@@ -81,14 +81,34 @@ class CompiledRule:
     changes_values: bool = field(init=False, repr=False, compare=False)
     """Whether the rule foresees a reward or a change of the inventory (kept, as ``size``)."""
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "size", len(self.conditions))
-        object.__setattr__(self, "checks", tuple(
-            (delta, code, reach)
-            for (delta, code), reach in zip(self.conditions, self.reach, strict=True)))
-        object.__setattr__(self, "ceiling",
-                           (1.0, self.size, 0, self.expectation, -self.order))
-        object.__setattr__(self, "changes_values", self.rule.changes_values())
+    def __init__(self, rule: Rule, order: int, conditions: tuple[tuple[int, int], ...],
+                 result: int, expectation: float, where: Optional[int],
+                 reach: tuple[int, ...], own: Optional[int] = None,
+                 sources: tuple[tuple[int, int], ...] = (), doubt: float = 1.0,
+                 inert: bool = False, about_self: bool = True,
+                 layouts: Optional[dict] = None) -> None:
+        # written out rather than generated, as ``Rule.__init__`` is: a predictor compiles
+        # every rule whose weight changed since the one before
+        put = object.__setattr__
+        put(self, "rule", rule)
+        put(self, "order", order)
+        put(self, "conditions", conditions)
+        put(self, "result", result)
+        put(self, "expectation", expectation)
+        put(self, "where", where)
+        put(self, "reach", reach)
+        put(self, "own", own)
+        put(self, "sources", sources)
+        put(self, "doubt", doubt)
+        put(self, "inert", inert)
+        put(self, "about_self", about_self)
+        put(self, "layouts", {} if layouts is None else layouts)
+        size = len(conditions)
+        put(self, "size", size)
+        put(self, "checks", tuple((delta, code, far) for (delta, code), far
+                                  in zip(conditions, reach, strict=True)))
+        put(self, "ceiling", (1.0, size, 0, expectation, -order))
+        put(self, "changes_values", rule.changes_values())
 
 
 class AnchorGroup:
