@@ -15,7 +15,8 @@ from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
 CODED_LIMIT = 50_000
-"""Most rules whose coded preconditions the hypothesizer keeps; past it, it starts over."""
+"""Most rules whose coded preconditions, or whose first making, the hypothesizer keeps; past
+it, each starts over."""
 REACH = 2
 """Preconditions lie on a cross of this radius around the consequence cell (or diagonally
 next to it, see ``within_reach``)."""
@@ -182,6 +183,9 @@ class Hypothesizer:
         self.rivals_count = False
         """Whether a new rule starts with its rivals' confirmations against it: set by the
         agent once it has seen the world slip (``AgentConfig.rival_evidence``)."""
+        self._interned: dict[Rule, Rule] = {}
+        """The first of each rule about the agent made with turns (:meth:`Rule.rotated`):
+        the same rule made at a later step turns as that one did, without working it out."""
         self._coded: tuple[int, dict] = (0, {})
         """Each rule's preconditions as the matcher reads them (:attr:`_Matcher.coded`), for
         the map's padded width: worked out at the first step that counts a rule, not at each."""
@@ -572,7 +576,10 @@ class Hypothesizer:
                 return
             knowledge.add(rule, cap=cap, rivals_count=self.rivals_count)
             if self.rotations and direction_word(rule.action) and rule.where is None:
-                variant = rule
+                interned = self._interned
+                if len(interned) > CODED_LIMIT:
+                    interned.clear()
+                variant = interned.setdefault(rule, rule)  # made again: its turns are known
                 for _ in range(3):
                     variant = variant.rotated()
                     if variant.action in self.actions:
