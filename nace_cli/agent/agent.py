@@ -673,7 +673,7 @@ class NaceAgent:
         the best-established rule behind it that foresees a loss."""
         rules = self.knowledge.rules
         backing = 0.0
-        for _, compiled, _ in (predicted.best or {}).values():
+        for _, compiled, *_ in (predicted.best or {}).values():
             if compiled.rule.reward < 0:
                 evidence = rules.get(compiled.rule)
                 if evidence is not None and evidence.expectation > backing:

@@ -262,8 +262,9 @@ class Prediction:
         self.reward: float = reward
         self.objective: bool = objective
         self.best: Optional[dict[int, tuple]] = best
-        """The predictor's choice at each predicted cell: ``(rank, rule, say)``, ``say`` the
-        certainty it gives the prediction (None: none, see :func:`_score_around`)."""
+        """The predictor's choice at each predicted cell: ``(rank, rule, say, value)``, ``say``
+        the certainty it gives the prediction (None: none, see :func:`_score_around`),
+        ``value`` the rule's result there."""
         self.changed: list[int] = changed
         """The cells whose value the prediction changes."""
         self.desired: bool = certainty >= 1.0 and (reward > 0 or bool(objective))
@@ -285,7 +286,7 @@ class Prediction:
         present state, which no rule predicted."""
         if self.best is None:
             return None
-        return {cell: (compiled, rank[0]) for cell, (rank, compiled, _) in self.best.items()}
+        return {cell: (compiled, rank[0]) for cell, (rank, compiled, *_) in self.best.items()}
 
 
 class Partition:
@@ -624,7 +625,7 @@ class Predictor:
             say = chosen[2]
             if say is not None and say < certainty:
                 certainty = say
-            result = chosen[1].result
+            result = chosen[3]
             if new[cell] != result:
                 new[cell] = result
                 changed.append(cell)
@@ -710,7 +711,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
                   persistent_code: Optional[int] = None, in_the_way: bool = False,
                   walked_into: Optional[frozenset] = None) -> tuple:
     """The rules anchored at ``q`` that reach the best score there: ``(relative cell, (rank,
-    rule, say))`` for the best rule of each cell they predict, and the best of them that
+    rule, say, result))`` for the best rule of each cell they predict, and the best of them that
     foresees the values change, if any. ``say`` is the certainty the rule gives the prediction
     (its score, at most its ``doubt``), or None where it has no say: it has one where its
     group counts toward the certainty, or in an encounter, where the rule fails to match only
@@ -765,7 +766,7 @@ def _score_around(cells: bytes, q: int, group: AnchorGroup,
                 continue
         say = (share if share < compiled.doubt else compiled.doubt) \
             if counts or encounter else None
-        entries.append((relative, (rank, compiled, say)))
+        entries.append((relative, (rank, compiled, say, compiled.result)))
         if compiled.changes_values and (claim is None or rank > claim[0]):
             claim = (rank, compiled.rule)
     return tuple(entries), claim, arrival
