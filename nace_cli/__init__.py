@@ -9,12 +9,10 @@ __version__ = "0.1.0"
 
 COMPILED = ("nace_cli.agent.predictor", "nace_cli.agent.planner", "nace_cli.agent.caution",
             "nace_cli.agent.agent", "nace_cli.agent.hypothesizer", "nace_cli.agent.observer",
-            "nace_cli.agent.state", "nace_cli.agent.rules", "nace_cli.runner",
-            "nace_cli.adapters.minigrid")
+            "nace_cli.agent.state", "nace_cli.agent.rules")
 """The modules an install compiles with Cython where it can (``setup.py``): the agent's,
-whose planner's search is where the time goes, and what steps it through a run, and the
-MiniGrid adapter, which works out the agent's view at every step. The compiled modules are
-built from these same sources and do exactly what they do."""
+whose planner's search is where the time goes. The compiled modules are built from these
+same sources and do exactly what they do."""
 
 PURE_PYTHON = "NACE_PURE_PYTHON"
 """The environment variable that, set to anything but empty, makes a run import the pure
