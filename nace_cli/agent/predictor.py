@@ -148,6 +148,8 @@ class AnchorGroup:
         self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
                       self.row_span[1] * w + 1, w)
         self.others_sorted = tuple(sorted(self.others))
+        self.footprint = (*self.spans, self.others_sorted)
+        """``spans`` and ``others_sorted`` at once, as a prediction reads them."""
         self.unpacked = tuple(
             (anchor, -anchor, compiled, compiled.where, compiled.own, compiled.ceiling,
              compiled.checks, compiled.result, compiled.size)
@@ -420,6 +422,10 @@ class Predictor:
         self.memo: dict[tuple, dict[str, Optional[Prediction]]] = {}
         self.remember = False
         """Whether to keep predictions to look up; worth it only for a predictor used again."""
+        self._settings = (self.groups, self.cache, self.positional, self.encounter_code,
+                          self.persistent_code, self.in_the_way, self.walked_into,
+                          self.focus_codes, self.stays_unless_placed, self.objective)
+        """What every prediction reads of the predictor, read at once (none of it changes)."""
 
     def _compile(self, rule: Rule, order: int, expectation: float, codes: dict[str, int],
                  where, doubtful: Optional[dict[Rule, float]],
@@ -570,7 +576,9 @@ class Predictor:
                      action: str, still: bool = False) -> Optional[Prediction]:
         """``predict``, made afresh: neither looked up nor remembered (the search keeps a
         state's row of remembered predictions itself, :meth:`row`)."""
-        by_code = self.groups.get((action, inventory))
+        groups, cache, positional, encounter_code, persistent, in_the_way, walked_into, \
+            focus, stays, objective = self._settings
+        by_code = groups.get((action, inventory))
         borrowed = False
         if not by_code:
             by_code = self._donor(action) if self.borrowed_loads else None
@@ -578,9 +586,7 @@ class Predictor:
                 return None
             borrowed = True
         group_of = by_code.get
-        cache = self.cache
-        positional = self.positional
-        encounter_code = self.encounter_code
+        look_up = cache.get
         best: dict[int, tuple] = {}
         claim = None  # the best-ranked rule that foresees the values change
         arriving = None  # how well the best rule that puts the agent somewhere matched
@@ -588,16 +594,14 @@ class Predictor:
             group = group_of(cells[q])
             if group is None:
                 continue
-            a, b, c, d, w = group.spans
-            others = group.others_sorted
+            a, b, c, d, w, others = group.footprint
             key = (group, cells[q + a:q + b], cells[q + c:q + d:w],  # the footprint
                    tuple([cells[q + o] for o in others]) if others else None,
                    q if positional else 0)
-            found = cache.get(key)
+            found = look_up(key)
             if found is None:
                 found = cache[key] = _score_around(cells, q, group, encounter_code,
-                                                   self.persistent_code, self.in_the_way,
-                                                   self.walked_into)
+                                                   persistent, in_the_way, walked_into)
                 if len(cache) > CACHE_LIMIT:
                     cache.clear()
             entries, anchor_claim, arrival = found
@@ -631,9 +635,8 @@ class Predictor:
                 changed.append(cell)
         if not changed and claim is None and certainty >= 1.0:
             return STILL if still else None
-        focus = self.focus_codes
-        persistent = self.persistent_code  # ``arriving`` is set only at the agent's cell
-        if arriving is None and self.stays_unless_placed and \
+        # ``arriving`` is set only at the agent's cell (``persistent``)
+        if arriving is None and stays and \
                 all(new[c] != persistent for c in changed):  # no changed cell gets the agent
             home = next((q for q in anchors if cells[q] == persistent), None)
             if home is not None and new[home] not in focus:
@@ -664,7 +667,7 @@ class Predictor:
         # that foresees a reward counts even where another rule wins its cell
         reward, inventory_after = (0, inventory) if claim is None else \
             (claim[1].reward, claim[1].inventory_after)
-        objective = self.objective is not None and bool(changed) and \
+        objective = objective is not None and bool(changed) and \
             self._objective_met(new, changed)
         return Prediction(bytes(new), tuple(moved), inventory_after, certainty, reward,
                           objective, best, changed)
