@@ -110,11 +110,6 @@ class Knowledge:
     comes among all the rules: that of the first rule of its cause let in, which is what
     puts it in that order. Increasing, and unmoved by rules left out elsewhere (what a
     predictor breaks ties by: ``CompiledRule.order``)."""
-    changes: int = 0
-    """How many times the rules or their evidence have changed through :meth:`add`,
-    :meth:`forget_refuted` and :meth:`weighed`: what :meth:`usable` gave is given again
-    while it stays the same."""
-    _usable: Optional[tuple] = field(default=None, repr=False, compare=False)
 
     def add(self, rule: Rule, observed: bool = True, cap: int = 20,
             rivals_count: bool = False) -> bool:
@@ -131,7 +126,6 @@ class Knowledge:
                 return False
             old.add(True, cap)
             self.rules[rule] = old
-            self.changes += 1
         else:
             against = 0
             if rivals_count:
@@ -139,7 +133,6 @@ class Knowledge:
                 against = sum(e.positive for r, e in self.rules.items()
                               if r.same_cause() == cause)
             self.rules[rule] = Evidence(1, min(against, cap - 1))
-            self.changes += 1
         if observed:
             self.last_step.made.append(rule)
         else:
@@ -152,23 +145,11 @@ class Knowledge:
                      if e.total >= least_evidence and e.expectation < below]:
             self.forgotten[rule] = self.rules.pop(rule)
             self.last_step.forgotten.append(rule)
-            self.changes += 1
-
-    def weighed(self, evidence: Evidence, positive: bool, cap: int) -> None:
-        """One more observation of a rule's, ``evidence`` (:meth:`Evidence.add`)."""
-        if evidence.add(positive, cap):
-            self.changes += 1
 
     def usable(self, config: AgentConfig, rng: np.random.Generator,
                nothing_happened: bool) -> list[tuple[Rule, float]]:
         """The rules to plan with: confident enough, the best of competing ones, and, after a
         step that changed nothing, each dropped at random by how unsure it is."""
-        unchanged = (self.changes, len(self.rules), config.threshold)
-        if not nothing_happened and self._usable is not None and \
-                self._usable[0] == unchanged:
-            self.left_out = 0  # no rule is left out at random, as the last time
-            self.places = list(self._usable[2])
-            return list(self._usable[1])
         best: dict[str, tuple[Rule, float]] = {}
         places: dict[str, int] = {}
         self.left_out = 0
@@ -187,9 +168,7 @@ class Knowledge:
             if held is None or expectation > held[1]:
                 best[cause] = (rule, expectation)
         self.places = list(places.values())
-        usable = list(best.values())
-        self._usable = None if nothing_happened else (unchanged, usable, list(self.places))
-        return list(usable)
+        return list(best.values())
 
 
 class Hypothesizer:
@@ -322,9 +301,9 @@ class Hypothesizer:
                         family.append(other)
             for member in family:
                 for _ in range(wrongs):
-                    knowledge.weighed(member, False, cap)
+                    member.add(False, cap)
                 for _ in range(rights):
-                    knowledge.weighed(member, True, cap)
+                    member.add(True, cap)
             if wrongs:
                 knowledge.last_step.contradicted.add(rule)
             elif rights:

@@ -188,20 +188,18 @@ class Evidence:
         frequency = self.positive / total if total else 0.5
         return (frequency - 0.5) * (total / (total + 1)) + 0.5
 
-    def add(self, positive: bool, cap: int) -> bool:
+    def add(self, positive: bool, cap: int) -> None:
         """One more observation; at the cap it replaces one of the other sign instead, so that
-        old evidence can be unlearned in a world that changes. Whether the evidence changed
-        (not where it is all of one sign at the cap already)."""
+        old evidence can be unlearned in a world that changes."""
         if positive:
             if self.total >= cap:
                 if self.negative == 0:
-                    return False
+                    return
                 self.negative -= 1
             self.positive += 1
         else:
             if self.total >= cap:
                 if self.positive == 0:
-                    return False
+                    return
                 self.positive -= 1
             self.negative += 1
-        return True
