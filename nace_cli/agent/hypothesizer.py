@@ -186,9 +186,10 @@ class Hypothesizer:
         self._interned: dict[Rule, Rule] = {}
         """The first of each rule about the agent made with turns (:meth:`Rule.rotated`):
         the same rule made at a later step turns as that one did, without working it out."""
-        self._coded: tuple[int, dict] = (0, {})
+        self._coded: tuple[int, Optional[dict], dict] = (0, None, {})
         """Each rule's preconditions as the matcher reads them (:attr:`_Matcher.coded`), for
-        the map's padded width: worked out at the first step that counts a rule, not at each."""
+        the map's padded width and the codebook's codes (which only grow: a glyph keeps its
+        code): worked out at the first step that counts a rule, not at each."""
 
     def learn(self, knowledge: Knowledge, step: StepChanges, codebook: Codebook,
               focus: Focus, applied: Optional[dict[tuple[int, int], Rule]],
@@ -275,11 +276,11 @@ class Hypothesizer:
             attention = step.attended
         cap = self.config.evidence_cap
         matcher = _Matcher(step, attention)
-        stride, coded = self._coded
-        if stride != matcher.stride or len(coded) > CODED_LIMIT:
-            self._coded = (matcher.stride, {})
-        matcher.coded = self._coded[1]
         codes = codebook.codes
+        stride, known, coded = self._coded
+        if stride != matcher.stride or known is not codes or len(coded) > CODED_LIMIT:
+            self._coded = (matcher.stride, codes, {})
+        matcher.coded = self._coded[2]
         for rule, evidence in list(knowledge.rules.items()):
             if rule.action != step.action or rule.inventory != step.inventory_before:
                 continue
