@@ -1471,13 +1471,46 @@ def test_the_collector_is_paused_while_the_agent_decides_and_learns():
         gc.enable()
 
 
+def _printed_where_strings_hash_otherwise(program: str, data: bytes) -> list[str]:
+    """What ``program`` prints, given ``data`` on its standard input, in two processes whose
+    strings hash otherwise than here and than each other."""
+    import subprocess
+    import sys
+
+    return [subprocess.run([sys.executable, "-c", program], input=data, capture_output=True,
+                           check=True, env={**os.environ, "PYTHONHASHSEED": seed}
+                           ).stdout.decode() for seed in ("1", "2")]
+
+
+def test_a_rule_keeps_its_hash_and_turns_in_one_process_only():
+    """A rule works out its hash and its quarter turn once and keeps them; its hash is the
+    one of its fields, as the dataclass's own was, so that sets of rules iterate as before.
+    Pickled, it leaves them behind: unpickled where strings hash otherwise, it is found by an
+    equal rule made there, and turns as that one does."""
+    import dataclasses
+    import pickle
+
+    made = Rule("right", (), ((0, -1, "@"), (0, 0, " ")), "@", 0, ())
+    assert hash(made) == hash(tuple(getattr(made, f.name) for f in dataclasses.fields(Rule)))
+    assert made.rotated() is made.rotated() and made.rotated().action == "down"
+    again = Rule("right", (), ((0, -1, "@"), (0, 0, " ")), "@", 0, ())
+    assert again == made and hash(again) == hash(made) and again is not made
+    there = (
+        "import pickle, sys\n"
+        "from nace_cli.agent.rules import Rule\n"
+        "sent = pickle.loads(sys.stdin.buffer.read())\n"
+        "fresh = Rule('right', (), ((0, -1, '@'), (0, 0, ' ')), '@', 0, ())\n"
+        "print({sent: 1}.get(fresh), {fresh: 2}.get(sent),"
+        " {sent.rotated(): 3}.get(fresh.rotated()))\n")
+    for printed in _printed_where_strings_hash_otherwise(there, pickle.dumps(made)):
+        assert printed.split() == ["1", "2", "3"]
+
+
 def test_rules_of_one_cause_compete_in_usable_even_when_made_in_another_process():
     """Of rules with the same cause the one best supported is planned with. A rule keeps the
     key of its cause: one pickled here and unpickled in another process (where strings hash
     otherwise) competes with its rivals there."""
     import pickle
-    import subprocess
-    import sys
 
     strong = Rule("right", (), ((0, -1, "@"), (0, 0, " ")), "@", 0, ())
     strong.cause_key()
@@ -1491,11 +1524,8 @@ def test_rules_of_one_cause_compete_in_usable_even_when_made_in_another_process(
         "knowledge.rules[weak] = Evidence(2, 1)\n"
         "knowledge.rules[pickle.loads(sys.stdin.buffer.read())] = Evidence(6, 0)\n"
         "print([rule.result for rule, _ in knowledge.usable(AgentConfig(), None, False)])\n")
-    for seed in ("1", "2"):
-        answer = subprocess.run([sys.executable, "-c", there], input=pickle.dumps(strong),
-                                capture_output=True, check=True,
-                                env={**os.environ, "PYTHONHASHSEED": seed})
-        assert answer.stdout.decode().strip() == "['@']"
+    for printed in _printed_where_strings_hash_otherwise(there, pickle.dumps(strong)):
+        assert printed.strip() == "['@']"
     knowledge = Knowledge()
     knowledge.rules[Rule("right", (), ((0, -1, "@"), (0, 0, " ")), " ", 0, ())] = Evidence(2, 1)
     knowledge.rules[strong] = Evidence(6, 0)
