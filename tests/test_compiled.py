@@ -70,6 +70,20 @@ def test_compiled_modules_are_the_ones_imported_as_extensions():
     assert nace_cli.compiled_modules() == expected
 
 
+def test_a_compiled_predictor_makes_its_predictions_an_extension_type():
+    """Built with its ``.pxd``, the compiled predictor's ``Prediction`` is a static extension
+    type, not a class made at import (a heap type) as it is in pure Python; the same fields
+    either way."""
+    from nace_cli.agent import predictor
+
+    heap_type = 1 << 9  # Py_TPFLAGS_HEAPTYPE
+    compiled = "nace_cli.agent.predictor" in nace_cli.compiled_modules()
+    assert bool(predictor.Prediction.__flags__ & heap_type) is not compiled
+    made = predictor.Prediction(b"ab", (1,), (0,), 0.5, 1, False)
+    assert (made.key, made.desired, made.plain, made.allowed) == ((b"ab", (0,)), False, False,
+                                                                  None)
+
+
 def test_a_module_the_build_cannot_compile_stays_pure_python(tmp_path, monkeypatch, capsys):
     """No C compiler: the build says which module stays pure Python and goes on, where
     setuptools' own build would fail the install."""
