@@ -14,7 +14,7 @@ from nace_cli.agent.rules import MOVES, Evidence, Rule, direction_word, faces_a_
 from nace_cli.agent.state import PAD, UNKNOWN, Codebook
 
 MAX_CLUSTER = 3
-CODED_LIMIT = 50_000
+KEPT_LIMIT = 50_000
 """Most rules whose coded preconditions, or whose first making, the hypothesizer keeps; past
 it, each starts over."""
 REACH = 2
@@ -278,7 +278,7 @@ class Hypothesizer:
         matcher = _Matcher(step, attention)
         codes = codebook.codes
         stride, known, coded = self._coded
-        if stride != matcher.stride or known is not codes or len(coded) > CODED_LIMIT:
+        if stride != matcher.stride or known is not codes or len(coded) > KEPT_LIMIT:
             self._coded = (matcher.stride, codes, {})
         matcher.coded = self._coded[2]
         for rule, evidence in list(knowledge.rules.items()):
@@ -578,7 +578,7 @@ class Hypothesizer:
             knowledge.add(rule, cap=cap, rivals_count=self.rivals_count)
             if self.rotations and direction_word(rule.action) and rule.where is None:
                 interned = self._interned
-                if len(interned) > CODED_LIMIT:
+                if len(interned) > KEPT_LIMIT:
                     interned.clear()
                 variant = interned.setdefault(rule, rule)  # made again: its turns are known
                 for _ in range(3):

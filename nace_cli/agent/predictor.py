@@ -145,11 +145,10 @@ class AnchorGroup:
         made under the same setting; each of its buckets whose rules are the very ones of a
         bucket here, in the same places, is taken over with what it has worked out."""
         w = self.width
-        self.spans = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
-                      self.row_span[1] * w + 1, w)
-        self.others_sorted = tuple(sorted(self.others))
-        self.footprint = (*self.spans, self.others_sorted)
-        """``spans`` and ``others_sorted`` at once, as a prediction reads them."""
+        self.footprint = (self.col_span[0], self.col_span[1] + 1, self.row_span[0] * w,
+                          self.row_span[1] * w + 1, w, tuple(sorted(self.others)))
+        """``(a, b, c, d, w, others)``: the footprint's slices and other offsets, as a
+        prediction reads them."""
         self.unpacked = tuple(
             (anchor, -anchor, compiled, compiled.where, compiled.own, compiled.ceiling,
              compiled.checks, compiled.result, compiled.size)
